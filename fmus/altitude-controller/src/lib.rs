@@ -1,0 +1,3 @@
+//! The AltitudeController FMU binary: the FMI 2.0 functions for the controller model.
+#![allow(non_snake_case)]
+hoverload::export_fmi2!(hoverload::models::controller::AltitudeController);

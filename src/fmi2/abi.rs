@@ -1,0 +1,955 @@
+//! The C boundary of the FMI 2.0 Co-Simulation API: the only module with `unsafe` code.
+//!
+//! Every entry point follows one pattern, written once in [`entry`]: check the component
+//! pointer (NULL, wrong magic), take the per-instance call guard (a second concurrent call on
+//! the same instance is refused instead of racing), turn pointer/length pairs into slices with
+//! [`slice`]/[`slice_mut`] (NULL with a non-zero length, misalignment and impossible lengths are
+//! refused), run the safe [`Instance`] method inside `catch_unwind`, and return its status. A
+//! panic becomes `fmi2Fatal` (or a NULL instance) plus a log line; it never unwinds into C.
+//!
+//! [`export_fmi2!`](crate::export_fmi2) expands, in a model's `cdylib` crate, to the 34
+//! `#[unsafe(no_mangle)]` functions, each a one-line call into this module.
+#![allow(non_camel_case_types, clippy::missing_safety_doc)]
+
+use crate::fmi2::instance::{CallResult, Instance};
+use crate::fmi2::logging::escape_percent;
+use crate::fmi2::snapshot::Snapshot;
+use crate::fmi2::state_machine::Func;
+use crate::fmi2::{Category, LogSink, Model, Status};
+use std::cell::UnsafeCell;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = u32;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const c_char;
+pub type fmi2Byte = c_char;
+pub type fmi2Status = c_int;
+pub type fmi2Type = c_int;
+pub type fmi2StatusKind = c_int;
+
+pub const FMI2_CO_SIMULATION: fmi2Type = 1;
+
+/// `fmi2CallbackLogger`: variadic, printf-style.
+pub type fmi2CallbackLogger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+pub type fmi2CallbackAllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
+pub type fmi2CallbackFreeMemory = unsafe extern "C" fn(*mut c_void);
+pub type fmi2StepFinished = unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status);
+
+/// `fmi2CallbackFunctions`, passed by pointer to `fmi2Instantiate`.
+#[repr(C)]
+pub struct fmi2CallbackFunctions {
+    pub logger: Option<fmi2CallbackLogger>,
+    pub allocate_memory: Option<fmi2CallbackAllocateMemory>,
+    pub free_memory: Option<fmi2CallbackFreeMemory>,
+    pub step_finished: Option<fmi2StepFinished>,
+    pub component_environment: fmi2ComponentEnvironment,
+}
+
+const COMPONENT_MAGIC: u64 = 0x484f_5645_524c_4f41; // "HOVERLOA"
+const STATE_MAGIC: u64 = 0x484f_5645_5253_5441; // "HOVERSTA"
+
+/// FNV-1a of the GUID: distinguishes instances and states of different models.
+const fn model_tag(guid: &str) -> u64 {
+    let b = guid.as_bytes();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut i = 0;
+    while i < b.len() {
+        h ^= b[i] as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+        i += 1;
+    }
+    h
+}
+
+fn category_cstr(c: Category) -> &'static CStr {
+    match c {
+        Category::Events => c"logEvents",
+        Category::StatusWarning => c"logStatusWarning",
+        Category::StatusDiscard => c"logStatusDiscard",
+        Category::StatusError => c"logStatusError",
+        Category::StatusFatal => c"logStatusFatal",
+        Category::All => c"logAll",
+    }
+}
+
+/// The importer's logger callback with its environment and the instance name.
+#[derive(Clone)]
+struct CLogger {
+    logger: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+    name: CString,
+}
+
+// SAFETY: FMI requires the logger to be callable from whichever thread calls into the instance;
+// the environment pointer is only handed back to it, never dereferenced here.
+unsafe impl Send for CLogger {}
+unsafe impl Sync for CLogger {}
+
+impl LogSink for CLogger {
+    fn log(&self, status: Status, category: Category, message: &str) {
+        let mut text = Vec::with_capacity(message.len() + 8);
+        escape_percent(message, &mut text);
+        // SAFETY: `text` is NUL-terminated and contains no other NUL; the name and category are
+        // C strings; the logger is the importer's non-NULL callback. No variadic arguments are
+        // passed and every `%` is escaped, so a printf-style logger reads nothing extra.
+        unsafe {
+            (self.logger)(
+                self.env,
+                self.name.as_ptr(),
+                status as fmi2Status,
+                category_cstr(category).as_ptr(),
+                text.as_ptr().cast(),
+            )
+        }
+    }
+}
+
+/// Last resort when there is no logger to tell (NULL component, NULL callbacks).
+fn stderr_note<M: Model>(func: &str, what: &str) {
+    eprintln!("{}: {func}: {what}", M::INFO.model_identifier);
+}
+
+/// What an `fmi2Component` points to.
+#[repr(C)]
+pub struct Component<M: Model> {
+    magic: u64,
+    busy: AtomicBool,
+    logger: CLogger,
+    inner: UnsafeCell<Inner<M>>,
+}
+
+struct Inner<M: Model> {
+    inst: Instance<M>,
+    /// Keeps the strings returned by the last `fmi2GetString` alive until the next call.
+    strings: Vec<CString>,
+}
+
+/// Held while a call runs on an instance; released on return and on unwinding.
+struct CallGuard<'a>(&'a AtomicBool);
+
+impl Drop for CallGuard<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
+}
+
+impl<M: Model> Component<M> {
+    const MAGIC: u64 = COMPONENT_MAGIC ^ model_tag(M::INFO.guid);
+
+    /// SAFETY: `c` must be NULL or a pointer returned by this model's `fmi2Instantiate` and
+    /// not yet freed. A pointer from another model is recognised by its magic and refused.
+    unsafe fn from_ptr<'a>(c: fmi2Component) -> Option<&'a Component<M>> {
+        if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Component<M>>()) {
+            return None;
+        }
+        // SAFETY: caller contract; the magic is the first field (`repr(C)`).
+        let magic = unsafe { *(c as *const u64) };
+        if magic != Self::MAGIC {
+            return None;
+        }
+        // SAFETY: the magic says this is a live component of model `M`.
+        Some(unsafe { &*(c as *const Component<M>) })
+    }
+
+    fn lock(&self) -> Option<CallGuard<'_>> {
+        self.busy
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .ok()
+            .map(|_| CallGuard(&self.busy))
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_owned()
+    }
+}
+
+/// The one wrapper every instance function goes through (see the module comment).
+///
+/// SAFETY: `c` as in [`Component::from_ptr`]; `body` must uphold the pointer contracts of the
+/// arguments it converts.
+unsafe fn entry<M: Model>(
+    c: fmi2Component,
+    func: Func,
+    body: impl FnOnce(&mut Inner<M>) -> CallResult,
+) -> fmi2Status {
+    // SAFETY: forwarded caller contract.
+    let Some(comp) = (unsafe { Component::<M>::from_ptr(c) }) else {
+        stderr_note::<M>(func.name(), "NULL or invalid fmi2Component");
+        return Status::Error as fmi2Status;
+    };
+    let Some(_guard) = comp.lock() else {
+        let msg = format!(
+            "{}: refused, another call on this instance is still running (concurrent calls on one instance are not allowed)",
+            func.name()
+        );
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            comp.logger.log(Status::Error, Category::StatusError, &msg)
+        }));
+        return Status::Error as fmi2Status;
+    };
+    // SAFETY: the guard gives this call exclusive access to `inner`.
+    let inner = unsafe { &mut *comp.inner.get() };
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *inner))) {
+        Ok(Ok(s)) | Ok(Err(s)) => s as fmi2Status,
+        Err(payload) => {
+            let what = panic_text(&*payload);
+            let _ = catch_unwind(AssertUnwindSafe(|| inner.inst.panicked(func, &what)));
+            Status::Fatal as fmi2Status
+        }
+    }
+}
+
+/// A slice from a C array; `n == 0` gives an empty slice whatever the pointer.
+///
+/// SAFETY: if `ptr` is non-NULL and `n > 0`, it must point to `n` valid `T`.
+unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(format!("{what} is NULL but nvr = {n}"));
+    }
+    if !(ptr as usize).is_multiple_of(std::mem::align_of::<T>()) {
+        return Err(format!("{what} is not aligned"));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(format!("nvr = {n} is larger than any array can be"));
+    }
+    // SAFETY: non-NULL, aligned, length representable; validity is the caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// Mutable counterpart of [`slice`].
+///
+/// SAFETY: as [`slice`], and the memory must be writable and not aliased.
+unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    // SAFETY: same checks as `slice`.
+    unsafe { slice(ptr as *const T, n, what)? };
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    // SAFETY: checked above; writability is the caller's contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// Fail `func` with `fmi2Error` and `why` unless `r` is Ok.
+fn arg<T, M: Model>(inst: &mut Instance<M>, func: Func, r: Result<T, String>) -> CallResult<T> {
+    r.or_else(|why| inst.fail(func, Status::Error, format_args!("{why}")))
+}
+
+// ----- functions without an instance -----------------------------------------------------------
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2Instantiate`.
+///
+/// SAFETY: every pointer argument must be NULL or point to a valid NUL-terminated string /
+/// callback structure, as the standard requires.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: caller contract for every pointer read below.
+        unsafe {
+            instantiate_checked::<M>(instance_name, fmu_type, guid, resource_location, functions, logging_on)
+        }
+    }));
+    match result {
+        Ok(c) => c,
+        Err(payload) => {
+            stderr_note::<M>("fmi2Instantiate", &format!("internal error (panic: {})", panic_text(&*payload)));
+            std::ptr::null_mut()
+        }
+    }
+}
+
+unsafe fn instantiate_checked<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    const F: &str = "fmi2Instantiate";
+    if functions.is_null() {
+        stderr_note::<M>(F, "functions (fmi2CallbackFunctions*) is NULL");
+        return std::ptr::null_mut();
+    }
+    // SAFETY: non-NULL, caller contract.
+    let functions = unsafe { &*functions };
+    let Some(logger) = functions.logger else {
+        stderr_note::<M>(F, "functions->logger is NULL (the standard requires a logger)");
+        return std::ptr::null_mut();
+    };
+    let name = if instance_name.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL, caller contract: NUL-terminated.
+        Some(unsafe { CStr::from_ptr(instance_name) }.to_owned())
+    };
+    let log = CLogger {
+        logger,
+        env: functions.component_environment,
+        name: name.clone().unwrap_or_else(|| c"(NULL)".to_owned()),
+    };
+    let refuse = |why: String| {
+        log.log(Status::Error, Category::StatusError, &format!("{F}: {why}"));
+        std::ptr::null_mut()
+    };
+    let name = match name {
+        Some(n) if !n.to_bytes().iter().all(u8::is_ascii_whitespace) => n,
+        _ => return refuse("instanceName is NULL or empty".into()),
+    };
+    if fmu_type != FMI2_CO_SIMULATION {
+        return refuse(format!(
+            "fmuType {fmu_type} requested, but this FMU implements Co-Simulation (fmi2CoSimulation = 1) only"
+        ));
+    }
+    if guid.is_null() {
+        return refuse(format!("fmuGUID is NULL (expected {})", M::INFO.guid));
+    }
+    // SAFETY: non-NULL, caller contract.
+    let guid = unsafe { CStr::from_ptr(guid) };
+    if guid.to_bytes() != M::INFO.guid.as_bytes() {
+        return refuse(format!(
+            "fmuGUID \"{}\" does not match this FMU's \"{}\" (modelDescription.xml and binary from different builds?)",
+            guid.to_string_lossy(),
+            M::INFO.guid
+        ));
+    }
+    if functions.allocate_memory.is_none() || functions.free_memory.is_none() {
+        return refuse("functions->allocateMemory or ->freeMemory is NULL (both are required by FMI 2.0)".into());
+    }
+    let resource = if resource_location.is_null() {
+        None
+    } else {
+        // SAFETY: non-NULL, caller contract.
+        Some(unsafe { CStr::from_ptr(resource_location) }.to_string_lossy().into_owned())
+    };
+    let note_resource = match resource.as_deref() {
+        None | Some("") => Some("fmuResourceLocation is NULL or empty; this FMU needs no resources, continuing"),
+        Some(r) if r.starts_with("file:") => None,
+        Some(r) => {
+            return refuse(format!("fmuResourceLocation \"{r}\" is not a file URI (file:///...)"));
+        }
+    };
+    let display_name = name.to_string_lossy().into_owned();
+    let mut inst = Instance::<M>::new(display_name, Box::new(log.clone()), logging_on != 0);
+    if let Some(note) = note_resource {
+        inst.log(Status::Warning, Category::StatusWarning, format_args!("{F}: {note}"));
+    }
+    inst.log(
+        Status::Ok,
+        Category::Events,
+        format_args!("{F}: {} instantiated (GUID {})", M::INFO.model_identifier, M::INFO.guid),
+    );
+    let comp = Box::new(Component::<M> {
+        magic: Component::<M>::MAGIC,
+        busy: AtomicBool::new(false),
+        logger: log,
+        inner: UnsafeCell::new(Inner { inst, strings: Vec::new() }),
+    });
+    Box::into_raw(comp).cast()
+}
+
+/// `fmi2FreeInstance`.
+///
+/// SAFETY: `c` as in [`Component::from_ptr`]; it must not be used again.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: caller contract.
+        let Some(comp) = (unsafe { Component::<M>::from_ptr(c) }) else {
+            if !c.is_null() {
+                stderr_note::<M>("fmi2FreeInstance", "invalid fmi2Component, not freed");
+            }
+            return;
+        };
+        let Some(guard) = comp.lock() else {
+            comp.logger.log(
+                Status::Error,
+                Category::StatusError,
+                "fmi2FreeInstance: another call on this instance is still running; not freed",
+            );
+            return;
+        };
+        drop(guard);
+        // SAFETY: the pointer came from Box::into_raw in `instantiate`; after clearing the magic
+        // a stale second free is refused by `from_ptr` as long as the memory is not reused.
+        unsafe {
+            let raw = c as *mut Component<M>;
+            (*raw).magic = 0;
+            drop(Box::from_raw(raw));
+        }
+    }));
+}
+
+// ----- instance functions ------------------------------------------------------------------------
+
+/// SAFETY (for every function below): `c` as in [`Component::from_ptr`]; array pointers must
+/// point to at least `nvr` elements (or be NULL with `nvr == 0`), as the standard requires.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: Func = Func::SetDebugLogging;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let cats = arg(&mut s.inst, F, slice(categories, n, "categories[]"))?;
+            let mut names: Vec<&[u8]> = Vec::with_capacity(cats.len());
+            for &p in cats {
+                if p.is_null() {
+                    return s.inst.fail(F, Status::Error, format_args!("a category name is NULL"));
+                }
+                names.push(CStr::from_ptr(p).to_bytes());
+            }
+            s.inst.set_debug_logging(logging_on != 0, &names)
+        })
+    }
+}
+
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        entry::<M>(c, Func::SetupExperiment, |s| {
+            s.inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
+        })
+    }
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::EnterInitializationMode, |s| s.inst.enter_initialization_mode()) }
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::ExitInitializationMode, |s| s.inst.exit_initialization_mode()) }
+}
+
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::Terminate, |s| s.inst.terminate()) }
+}
+
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::Reset, |s| s.inst.reset()) }
+}
+
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: Func = Func::GetReal;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice_mut(value, nvr, "value[]"))?;
+            s.inst.get_real(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    const F: Func = Func::GetInteger;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice_mut(value, nvr, "value[]"))?;
+            s.inst.get_integer(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    const F: Func = Func::GetBoolean;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice_mut(value, nvr, "value[]"))?;
+            s.inst.get_boolean(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    const F: Func = Func::GetString;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice_mut(value, nvr, "value[]"))?;
+            let strings = &mut s.strings;
+            strings.clear();
+            let status = s.inst.get_string(vrs, |_, text| {
+                strings.push(CString::new(text).unwrap_or_default());
+            })?;
+            for (out, cs) in values.iter_mut().zip(strings.iter()) {
+                *out = cs.as_ptr();
+            }
+            Ok(status)
+        })
+    }
+}
+
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    const F: Func = Func::SetReal;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice(value, nvr, "value[]"))?;
+            s.inst.set_real(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    const F: Func = Func::SetInteger;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice(value, nvr, "value[]"))?;
+            s.inst.set_integer(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    const F: Func = Func::SetBoolean;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let values = arg(&mut s.inst, F, slice(value, nvr, "value[]"))?;
+            s.inst.set_boolean(vrs, values)
+        })
+    }
+}
+
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    const F: Func = Func::SetString;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let vrs = arg(&mut s.inst, F, slice(vr, nvr, "vr[]"))?;
+            let ptrs = arg(&mut s.inst, F, slice(value, nvr, "value[]"))?;
+            let mut texts: Vec<Result<&str, &[u8]>> = Vec::with_capacity(ptrs.len());
+            for &p in ptrs {
+                if p.is_null() {
+                    return s.inst.fail(F, Status::Error, format_args!("a value[] string is NULL"));
+                }
+                let bytes = CStr::from_ptr(p).to_bytes();
+                texts.push(std::str::from_utf8(bytes).map_err(|_| bytes));
+            }
+            s.inst.set_string(vrs, &texts)
+        })
+    }
+}
+
+/// What an `fmi2FMUstate` points to.
+#[repr(C)]
+pub struct StateBox<M: Model> {
+    magic: u64,
+    snap: Snapshot<M>,
+    /// The encoding of `snap`, kept between `fmi2SerializedFMUstateSize` and
+    /// `fmi2SerializeFMUstate`; `None` once `snap` changes.
+    encoded: Option<Vec<u8>>,
+    spare: Vec<u8>,
+}
+
+impl<M: Model> StateBox<M> {
+    const MAGIC: u64 = STATE_MAGIC ^ model_tag(M::INFO.guid);
+
+    fn new(snap: Snapshot<M>) -> *mut StateBox<M> {
+        Box::into_raw(Box::new(StateBox { magic: Self::MAGIC, snap, encoded: None, spare: Vec::new() }))
+    }
+
+    /// SAFETY: `p` must be NULL or a state pointer this library handed out and not yet freed.
+    unsafe fn from_ptr<'a>(p: fmi2FMUstate) -> Option<&'a mut StateBox<M>> {
+        if p.is_null() || !(p as usize).is_multiple_of(std::mem::align_of::<StateBox<M>>()) {
+            return None;
+        }
+        // SAFETY: caller contract; magic is the first field.
+        if unsafe { *(p as *const u64) } != Self::MAGIC {
+            return None;
+        }
+        // SAFETY: recognised as a live state of model M.
+        Some(unsafe { &mut *(p as *mut StateBox<M>) })
+    }
+
+    fn encoding(&mut self) -> &[u8] {
+        if self.encoded.is_none() {
+            let buf = std::mem::take(&mut self.spare);
+            self.encoded = Some(crate::fmi2::snapshot::encode(&self.snap, buf));
+        }
+        self.encoded.as_deref().unwrap_or(&[])
+    }
+}
+
+fn bad_state<M: Model>(inst: &mut Instance<M>, func: Func) -> CallResult {
+    inst.fail(
+        func,
+        Status::Error,
+        format_args!("FMUstate is NULL, freed, or does not belong to this FMU"),
+    )
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: Func = Func::GetFMUstate;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            if state.is_null() {
+                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+            }
+            if let Some(existing) = StateBox::<M>::from_ptr(*state) {
+                s.inst.get_fmu_state(Some(&mut existing.snap))?;
+                if let Some(old) = existing.encoded.take() {
+                    existing.spare = old;
+                }
+            } else if let Some(snap) = s.inst.get_fmu_state(None)? {
+                *state = StateBox::new(snap).cast();
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    const F: Func = Func::SetFMUstate;
+    unsafe {
+        entry::<M>(c, F, |s| match StateBox::<M>::from_ptr(state) {
+            Some(b) => s.inst.set_fmu_state(&b.snap),
+            None => {
+                s.inst.check(F)?;
+                bad_state(&mut s.inst, F)
+            }
+        })
+    }
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: Func = Func::FreeFMUstate;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            s.inst.check(F)?;
+            if state.is_null() {
+                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+            }
+            if (*state).is_null() {
+                return Ok(Status::Ok); // nothing to free, as free(NULL)
+            }
+            match StateBox::<M>::from_ptr(*state) {
+                Some(b) => {
+                    b.magic = 0;
+                    drop(Box::from_raw(b as *mut StateBox<M>));
+                    *state = std::ptr::null_mut();
+                    Ok(Status::Ok)
+                }
+                None => bad_state(&mut s.inst, F),
+            }
+        })
+    }
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    const F: Func = Func::SerializedFMUstateSize;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            s.inst.check(F)?;
+            if size.is_null() {
+                return s.inst.fail(F, Status::Error, format_args!("size* is NULL"));
+            }
+            match StateBox::<M>::from_ptr(state) {
+                Some(b) => {
+                    *size = b.encoding().len();
+                    Ok(Status::Ok)
+                }
+                None => bad_state(&mut s.inst, F),
+            }
+        })
+    }
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    out: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: Func = Func::SerializeFMUstate;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            s.inst.check(F)?;
+            let Some(b) = StateBox::<M>::from_ptr(state) else {
+                return bad_state(&mut s.inst, F);
+            };
+            let bytes = b.encoding();
+            if size < bytes.len() {
+                let need = bytes.len();
+                return s.inst.fail(
+                    F,
+                    Status::Error,
+                    format_args!("size {size} is smaller than the serialized state ({need} bytes; ask fmi2SerializedFMUstateSize)"),
+                );
+            }
+            let dst = arg(&mut s.inst, F, slice_mut(out.cast::<u8>(), bytes.len(), "serializedState[]"))?;
+            dst.copy_from_slice(bytes);
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    data: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: Func = Func::DeSerializeFMUstate;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            s.inst.check(F)?;
+            if state.is_null() {
+                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+            }
+            let bytes = arg(&mut s.inst, F, slice(data.cast::<u8>(), size, "serializedState[]"))?;
+            let snap = s.inst.deserialize(bytes)?;
+            if let Some(existing) = StateBox::<M>::from_ptr(*state) {
+                existing.snap = snap;
+                existing.encoded = None;
+            } else {
+                *state = StateBox::new(snap).cast();
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::GetDirectionalDerivative, |s| s.inst.unsupported(Func::GetDirectionalDerivative)) }
+}
+
+pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::SetRealInputDerivatives, |s| s.inst.unsupported(Func::SetRealInputDerivatives)) }
+}
+
+pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::GetRealOutputDerivatives, |s| s.inst.unsupported(Func::GetRealOutputDerivatives)) }
+}
+
+pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::DoStep, |s| s.inst.do_step(t, h)) }
+}
+
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::CancelStep, |s| s.inst.check(Func::CancelStep).map(|_| Status::Ok)) }
+}
+
+pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    const F: Func = Func::GetStatus;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let _ = value;
+            s.inst.get_status(kind)
+        })
+    }
+}
+
+pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    const F: Func = Func::GetRealStatus;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let mut v = 0.0;
+            let st = s.inst.get_real_status(kind, &mut v)?;
+            if st == Status::Ok {
+                if value.is_null() {
+                    return s.inst.fail(F, Status::Error, format_args!("value* is NULL"));
+                }
+                *value = v;
+            }
+            Ok(st)
+        })
+    }
+}
+
+pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::GetIntegerStatus, |s| s.inst.get_integer_status(kind)) }
+}
+
+pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    const F: Func = Func::GetBooleanStatus;
+    unsafe {
+        entry::<M>(c, F, |s| {
+            let mut v = false;
+            let st = s.inst.get_boolean_status(kind, &mut v)?;
+            if st == Status::Ok {
+                if value.is_null() {
+                    return s.inst.fail(F, Status::Error, format_args!("value* is NULL"));
+                }
+                *value = v as fmi2Boolean;
+            }
+            Ok(st)
+        })
+    }
+}
+
+pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
+    unsafe { entry::<M>(c, Func::GetStringStatus, |s| s.inst.get_string_status(kind)) }
+}
+
+/// Export model `$model` as the 34 FMI 2.0 Co-Simulation functions of this `cdylib`.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        const _: () = {
+            use $crate::fmi2::abi::*;
+            use ::std::ffi::c_char;
+            type M = $model;
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { get_types_platform() }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char { get_version() }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status { unsafe { set_debug_logging::<M>(c, on, n, cats) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component { unsafe { instantiate::<M>(name, ty, guid, res, f, visible, logging) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { unsafe { free_instance::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, tol_def: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_def: fmi2Boolean, stop: fmi2Real) -> fmi2Status { unsafe { setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { enter_initialization_mode::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { exit_initialization_mode::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { unsafe { terminate::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { unsafe { reset::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { unsafe { get_real::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status { unsafe { get_integer::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status { unsafe { get_boolean::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status { unsafe { get_string::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { unsafe { set_real::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status { unsafe { set_integer::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status { unsafe { set_boolean::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status { unsafe { set_string::<M>(c, vr, n, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { get_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { unsafe { set_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { free_fmu_state::<M>(c, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { unsafe { serialized_fmu_state_size::<M>(c, s, size) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, out: *mut fmi2Byte, size: usize) -> fmi2Status { unsafe { serialize_fmu_state::<M>(c, s, out, size) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, data: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { deserialize_fmu_state::<M>(c, data, size, s) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _vu: *const fmi2ValueReference, _nu: usize, _vk: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status { unsafe { get_directional_derivative::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status { unsafe { set_real_input_derivatives::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status { unsafe { get_real_output_derivatives::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status { unsafe { do_step::<M>(c, t, h, no_prior) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status { unsafe { cancel_step::<M>(c) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { unsafe { get_status::<M>(c, k, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status { unsafe { get_real_status::<M>(c, k, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status { unsafe { get_integer_status::<M>(c, k, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status { unsafe { get_boolean_status::<M>(c, k, v) } }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status { unsafe { get_string_status::<M>(c, k, v) } }
+        };
+    };
+}

@@ -1,0 +1,247 @@
+//! The FMI 2.0 Co-Simulation state machine: the states of the standard and, for each of the
+//! 34 functions, the states it may be called in (the standard's state table, CS column).
+#![forbid(unsafe_code)]
+
+/// A state of the Co-Simulation state machine. `StartAndEnd` (no instance) is implicit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Phase {
+    Instantiated = 0,
+    InitializationMode = 1,
+    StepComplete = 2,
+    /// Never entered: this FMU does not step asynchronously (no `fmi2Pending`).
+    StepInProgress = 3,
+    StepFailed = 4,
+    StepCanceled = 5,
+    Terminated = 6,
+    Error = 7,
+    Fatal = 8,
+}
+
+impl Phase {
+    pub const ALL: [Phase; 9] = [
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::StepComplete,
+        Phase::StepInProgress,
+        Phase::StepFailed,
+        Phase::StepCanceled,
+        Phase::Terminated,
+        Phase::Error,
+        Phase::Fatal,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "instantiated",
+            Phase::InitializationMode => "initializationMode",
+            Phase::StepComplete => "stepComplete",
+            Phase::StepInProgress => "stepInProgress",
+            Phase::StepFailed => "stepFailed",
+            Phase::StepCanceled => "stepCanceled",
+            Phase::Terminated => "terminated",
+            Phase::Error => "error",
+            Phase::Fatal => "fatal",
+        }
+    }
+
+    pub fn from_u8(b: u8) -> Option<Phase> {
+        Phase::ALL.into_iter().find(|p| *p as u8 == b)
+    }
+
+    const fn bit(self) -> u16 {
+        1 << (self as u8)
+    }
+
+    /// Whether the instance has left initialization (fixed parameters are frozen).
+    pub fn initialized(self) -> bool {
+        !matches!(self, Phase::Instantiated | Phase::InitializationMode)
+    }
+}
+
+/// A set of phases as a bit mask.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Phases(u16);
+
+impl Phases {
+    pub const fn of(phases: &[Phase]) -> Phases {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < phases.len() {
+            bits |= phases[i].bit();
+            i += 1;
+        }
+        Phases(bits)
+    }
+
+    pub fn contains(self, p: Phase) -> bool {
+        self.0 & p.bit() != 0
+    }
+}
+
+use Phase::*;
+
+const ANY_LIVE: Phases = Phases::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepInProgress,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+/// FreeInstance, Reset and the FMU-state functions. `Fatal` is added for FreeInstance only,
+/// so that an importer can always release the memory.
+const LIFE: Phases = Phases::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+const GETTERS: Phases = Phases::of(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+const SETTERS: Phases = Phases::of(&[Instantiated, InitializationMode, StepComplete]);
+const STATUS: Phases = Phases::of(&[StepComplete, StepInProgress, StepFailed, Terminated]);
+
+/// The functions that take an instance, with their allowed phases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Func {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Func {
+    /// The C name, used in every message.
+    pub fn name(self) -> &'static str {
+        match self {
+            Func::SetDebugLogging => "fmi2SetDebugLogging",
+            Func::FreeInstance => "fmi2FreeInstance",
+            Func::SetupExperiment => "fmi2SetupExperiment",
+            Func::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Func::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Func::Terminate => "fmi2Terminate",
+            Func::Reset => "fmi2Reset",
+            Func::GetReal => "fmi2GetReal",
+            Func::GetInteger => "fmi2GetInteger",
+            Func::GetBoolean => "fmi2GetBoolean",
+            Func::GetString => "fmi2GetString",
+            Func::SetReal => "fmi2SetReal",
+            Func::SetInteger => "fmi2SetInteger",
+            Func::SetBoolean => "fmi2SetBoolean",
+            Func::SetString => "fmi2SetString",
+            Func::GetFMUstate => "fmi2GetFMUstate",
+            Func::SetFMUstate => "fmi2SetFMUstate",
+            Func::FreeFMUstate => "fmi2FreeFMUstate",
+            Func::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
+            Func::SerializeFMUstate => "fmi2SerializeFMUstate",
+            Func::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
+            Func::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            Func::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            Func::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            Func::DoStep => "fmi2DoStep",
+            Func::CancelStep => "fmi2CancelStep",
+            Func::GetStatus => "fmi2GetStatus",
+            Func::GetRealStatus => "fmi2GetRealStatus",
+            Func::GetIntegerStatus => "fmi2GetIntegerStatus",
+            Func::GetBooleanStatus => "fmi2GetBooleanStatus",
+            Func::GetStringStatus => "fmi2GetStringStatus",
+        }
+    }
+
+    /// The phases this function may be called in.
+    pub fn allowed(self) -> Phases {
+        match self {
+            Func::SetDebugLogging => ANY_LIVE,
+            Func::FreeInstance => Phases(LIFE.0 | Fatal.bit()),
+            Func::SetupExperiment | Func::EnterInitializationMode => Phases::of(&[Instantiated]),
+            Func::ExitInitializationMode => Phases::of(&[InitializationMode]),
+            Func::Terminate => Phases::of(&[StepComplete, StepFailed]),
+            Func::Reset
+            | Func::GetFMUstate
+            | Func::SetFMUstate
+            | Func::FreeFMUstate
+            | Func::SerializedFMUstateSize
+            | Func::SerializeFMUstate
+            | Func::DeSerializeFMUstate => LIFE,
+            Func::GetReal | Func::GetInteger | Func::GetBoolean | Func::GetString => GETTERS,
+            Func::GetDirectionalDerivative => GETTERS,
+            Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString => SETTERS,
+            Func::SetRealInputDerivatives => SETTERS,
+            Func::GetRealOutputDerivatives => {
+                Phases::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error])
+            }
+            Func::DoStep => Phases::of(&[StepComplete]),
+            Func::CancelStep => Phases::of(&[StepInProgress]),
+            Func::GetStatus
+            | Func::GetRealStatus
+            | Func::GetIntegerStatus
+            | Func::GetBooleanStatus
+            | Func::GetStringStatus => STATUS,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phase_bytes_round_trip() {
+        for p in Phase::ALL {
+            assert_eq!(Phase::from_u8(p as u8), Some(p));
+        }
+        assert_eq!(Phase::from_u8(200), None);
+    }
+
+    #[test]
+    fn masks_follow_the_standard_for_key_calls() {
+        assert!(Func::DoStep.allowed().contains(StepComplete));
+        assert!(!Func::DoStep.allowed().contains(Instantiated));
+        assert!(Func::Reset.allowed().contains(Error));
+        assert!(!Func::Reset.allowed().contains(Fatal));
+        assert!(Func::FreeInstance.allowed().contains(Fatal));
+        assert!(!Func::GetReal.allowed().contains(Instantiated));
+        assert!(Func::SetReal.allowed().contains(Instantiated));
+        assert!(!Func::SetReal.allowed().contains(Terminated));
+        assert!(!Func::Terminate.allowed().contains(Terminated));
+    }
+}

@@ -1,0 +1,246 @@
+//! The control laws of SPEC section 1 as plain functions: the learning-rate sliding-mode law
+//! (LR-SMC, eqs. 4-10, 19, 21, 28), its estimator (eq. 26 with the gating and projection of
+//! SPEC 2.e) and the super-twisting baseline (eq. 29). No FMI here.
+#![forbid(unsafe_code)]
+
+/// Which law computes the thrust (`law` enumeration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    LrSmc = 1,
+    StSmc = 2,
+}
+
+/// Form of the derivative of the power term (`derivative_form`, SPEC 2.b).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DerivativeForm {
+    /// beta*r*|e|^(r-1)*e', the true time derivative of beta*P(e).
+    Exact = 1,
+    /// beta*r*P(e)*e', as eqs. 15/21 print it.
+    Printed = 2,
+}
+
+/// When eq. 26 integrates (`adaptation`, SPEC 2.e).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Adaptation {
+    /// Only while |s| <= delta.
+    BoundaryLayer = 1,
+    /// Always (the paper as printed).
+    Always = 2,
+    /// Never: the estimates stay at their start values.
+    Off = 3,
+}
+
+/// The controller's measured and commanded signals at one sample (SI units).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    /// Measured altitude z [m] (up positive).
+    pub z: f64,
+    /// Measured vertical velocity vz [m/s].
+    pub vz: f64,
+    /// Reference altitude z_ref [m].
+    pub z_ref: f64,
+    /// Reference vertical velocity vz_ref [m/s].
+    pub vz_ref: f64,
+    /// Reference vertical acceleration az_ref [m/s2] (feed-forward, the paper's z_d'').
+    pub az_ref: f64,
+    /// Roll angle phi [rad].
+    pub phi: f64,
+    /// Pitch angle theta [rad].
+    pub theta: f64,
+}
+
+/// Parameters of both laws (Table 2 of the paper and SPEC section 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub law: Law,
+    /// a0 [1/s]: constant part of the learning-rate coefficient a (eq. 5).
+    pub a0: f64,
+    /// b [-]: base of the learning rate alpha = b^|e'| - 1 (eq. 5).
+    pub b: f64,
+    /// beta [1/s]: gain of the power term of the surface (eq. 4).
+    pub beta: f64,
+    /// p, q [-]: exponent r = q/p of the power term (SPEC 2.a).
+    pub p: f64,
+    pub q: f64,
+    /// delta [m/s]: boundary-layer thickness of sat(s) (eq. 10).
+    pub delta: f64,
+    /// k1 [m^0.5/s^1.5], k2 [m/s2]: reaching-law gains (eq. 9).
+    pub k1: f64,
+    pub k2: f64,
+    /// gamma1 [N.s/m], gamma2 [kg.s/m2]: adaptation gains of d_hat and m_hat (eq. 26).
+    pub gamma1: f64,
+    pub gamma2: f64,
+    /// g [m/s2]: gravitational acceleration.
+    pub g: f64,
+    /// m_hat_min, m_hat_max [kg]: projection bounds of m_hat.
+    pub m_hat_min: f64,
+    pub m_hat_max: f64,
+    pub derivative_form: DerivativeForm,
+    pub adaptation: Adaptation,
+    /// singularity_floor [m]: floor of |e| in |e|^(r-1) when r < 1.
+    pub singularity_floor: f64,
+    /// beta_st [1/s], k3 [m^0.5/s^1.5], k4 [m/s2 per s]: super-twisting gains (eq. 29).
+    pub beta_st: f64,
+    pub k3: f64,
+    pub k4: f64,
+    /// m_nominal [kg]: the mass the super-twisting baseline assumes.
+    pub m_nominal: f64,
+    /// thrust_min, thrust_max [N]: limits of the commanded thrust.
+    pub thrust_min: f64,
+    pub thrust_max: f64,
+    /// cos_tilt_min [-]: floor of cos(phi)cos(theta) in the tilt compensation.
+    pub cos_tilt_min: f64,
+}
+
+impl Default for Params {
+    /// The paper's Table 2 and SPEC defaults.
+    fn default() -> Self {
+        Params {
+            law: Law::LrSmc,
+            a0: 10.0,
+            b: 3.0,
+            beta: 1.5,
+            p: 1.0,
+            q: 3.0,
+            delta: 1.0,
+            k1: 7.5,
+            k2: 8.0,
+            gamma1: 1.5,
+            gamma2: 2.0,
+            g: 9.8,
+            m_hat_min: 0.05,
+            m_hat_max: 1000.0,
+            derivative_form: DerivativeForm::Exact,
+            adaptation: Adaptation::BoundaryLayer,
+            singularity_floor: 1e-3,
+            beta_st: 1.25,
+            k3: 3.5,
+            k4: 6.0,
+            m_nominal: 2.0,
+            thrust_min: 0.0,
+            thrust_max: 1e6,
+            cos_tilt_min: 0.5,
+        }
+    }
+}
+
+/// The estimator and integrator states advanced between samples.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct States {
+    /// m_hat [kg]: estimated mass (in truth the total thrust bias, SPEC 2.d).
+    pub m_hat: f64,
+    /// d_hat [N]: estimated vertical disturbance force.
+    pub d_hat: f64,
+    /// I [s]: integral of sign(s) of the super-twisting law.
+    pub st_integral: f64,
+}
+
+/// What one sample computes (the held outputs and what the state update needs).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Sample {
+    /// thrust [N] after tilt compensation and limits.
+    pub thrust: f64,
+    /// s [m/s]: the sliding variable of the selected law.
+    pub s: f64,
+    /// e [m]: altitude error z - z_ref.
+    pub e: f64,
+    /// u_hat_1z [m/s2]: the specific-force command of eq. 19 (LR-SMC only; 0 for ST-SMC).
+    pub u1z: f64,
+    /// The unclamped command was outside [thrust_min, thrust_max].
+    pub saturated: bool,
+    /// cos(phi)cos(theta) was below cos_tilt_min and the floor was used.
+    pub tilt_floored: bool,
+}
+
+/// Sign-preserving real power sign(x)*|x|^r.
+pub fn signed_pow(x: f64, r: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x.signum() * x.abs().powf(r) }
+}
+
+/// sat(s) of eq. 10: s/delta clamped to [-1, 1].
+pub fn sat(s: f64, delta: f64) -> f64 {
+    (s / delta).clamp(-1.0, 1.0)
+}
+
+/// sign with sign(0) = 0.
+pub fn sign0(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Tilt compensation and limits: returns (thrust, saturated, tilt_floored).
+fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, bool, bool) {
+    let tilt_raw = inp.phi.cos() * inp.theta.cos();
+    let floored = !(tilt_raw >= p.cos_tilt_min);
+    let tilt = if floored { p.cos_tilt_min } else { tilt_raw };
+    let raw = force / tilt;
+    // max/min rather than clamp: never panics, and a NaN command becomes thrust_min.
+    let thrust = raw.max(p.thrust_min).min(p.thrust_max);
+    (thrust, raw < p.thrust_min || raw > p.thrust_max, floored)
+}
+
+/// The LR-SMC sample at the current inputs and estimates.
+pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
+    let e = inp.z - inp.z_ref;
+    let ed = inp.vz - inp.vz_ref;
+    let abs_ed = ed.abs();
+    let alpha = p.b.powf(abs_ed) - 1.0;
+    let a = p.a0 + alpha * abs_ed;
+    let r = p.q / p.p;
+    let s = ed + a * e + p.beta * signed_pow(e, r);
+    let d = match p.derivative_form {
+        DerivativeForm::Exact => {
+            let base = if r < 1.0 { e.abs().max(p.singularity_floor) } else { e.abs() };
+            p.beta * r * base.powf(r - 1.0) * ed
+        }
+        DerivativeForm::Printed => p.beta * r * signed_pow(e, r) * ed,
+    };
+    let reach = -p.k1 * s.abs().sqrt() * sat(s, p.delta) - p.k2 * s.asinh();
+    let u1z = inp.az_ref + p.g - a * ed - d + reach;
+    let u_put = st.m_hat * u1z - st.d_hat;
+    let (thrust, saturated, tilt_floored) = to_thrust(u_put, inp, p);
+    Sample { thrust, s, e, u1z, saturated, tilt_floored }
+}
+
+/// The super-twisting baseline sample (eq. 29) with the integral state I.
+pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
+    let e = inp.z - inp.z_ref;
+    let ed = inp.vz - inp.vz_ref;
+    let s = ed + p.beta_st * e;
+    let acc = p.g + inp.az_ref - p.beta_st * ed - p.k3 * s.abs().sqrt() * sign0(s) - p.k4 * st.st_integral;
+    let (thrust, saturated, tilt_floored) = to_thrust(p.m_nominal * acc, inp, p);
+    Sample { thrust, s, e, u1z: 0.0, saturated, tilt_floored }
+}
+
+/// The sample of the selected law.
+pub fn sample(inp: &Inputs, p: &Params, st: &States) -> Sample {
+    match p.law {
+        Law::LrSmc => lrsmc(inp, p, st),
+        Law::StSmc => stsmc(inp, p, st),
+    }
+}
+
+/// Advance the states over a sample period h by one explicit Euler step from the values of the
+/// sample at its start (SPEC section 1, discrete-time semantics).
+pub fn advance(st: &mut States, smp: &Sample, p: &Params, h: f64) {
+    match p.law {
+        Law::LrSmc => {
+            let adapt = match p.adaptation {
+                Adaptation::BoundaryLayer => smp.s.abs() <= p.delta,
+                Adaptation::Always => true,
+                Adaptation::Off => false,
+            };
+            if adapt {
+                st.d_hat += h * p.gamma1 * smp.s;
+                st.m_hat += h * (-p.gamma2 * smp.s * smp.u1z);
+            }
+            st.m_hat = st.m_hat.max(p.m_hat_min).min(p.m_hat_max);
+        }
+        Law::StSmc => st.st_integral += h * sign0(smp.s),
+    }
+}

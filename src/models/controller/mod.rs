@@ -1,0 +1,202 @@
+//! The AltitudeController model: the LR-SMC law with its estimator and the super-twisting
+//! baseline (see [`law`]), wrapped as an FMI model with the sample-and-hold semantics of SPEC
+//! section 1: `fmi2DoStep(tc, h)` samples the inputs, computes thrust(tc) and holds it, then
+//! advances the estimators to tc + h.
+#![forbid(unsafe_code)]
+
+pub mod law;
+mod variables;
+
+use crate::fmi2::model::{DefaultExperiment, ModelInfo, StepContext, StepOutcome};
+use crate::fmi2::snapshot::{StateReader, StateWriter};
+use crate::fmi2::{EnumType, Model, Variable};
+use law::{Adaptation, DerivativeForm, Inputs, Law, Params, Sample, States};
+
+
+/// The held outputs of the last sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Outputs {
+    /// thrust [N]: commanded total thrust.
+    pub thrust: f64,
+    /// m_hat [kg]: the mass estimate used for this sample (m_nominal under ST-SMC).
+    pub m_hat: f64,
+    /// d_hat [N]: the disturbance estimate used for this sample (0 under ST-SMC).
+    pub d_hat: f64,
+    /// s [m/s]: sliding variable.
+    pub s: f64,
+    /// e [m]: altitude error.
+    pub e: f64,
+    /// The command hit a thrust limit.
+    pub saturated: bool,
+}
+
+/// Enumeration parameters as the FMI integers the table stores; decoded into [`Params`] at
+/// each sample (the layer refuses any code that is not an item).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Codes {
+    pub law: i32,
+    pub derivative_form: i32,
+    pub adaptation: i32,
+}
+
+/// The controller as an FMI model: table variables plus hidden states.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AltitudeController {
+    pub inputs: Inputs,
+    pub outputs: Outputs,
+    /// Parameters; the enumeration fields follow `codes`.
+    pub params: Params,
+    pub codes: Codes,
+    /// m_hat_start [kg], d_hat_start [N]: initial estimates (fixed parameters).
+    pub m_hat_start: f64,
+    pub d_hat_start: f64,
+    /// Hidden: estimator and integrator states at the current time.
+    pub states: States,
+    /// Hidden: the tilt-floor warning has been logged.
+    pub tilt_warned: bool,
+}
+
+pub static LAW: EnumType = EnumType {
+    name: "Law",
+    description: "Control law computing the thrust",
+    items: &[
+        ("lrsmc", 1, "Learning-rate sliding-mode control with mass and disturbance estimation (the paper's controller)"),
+        ("stsmc", 2, "Super-twisting sliding-mode baseline with fixed nominal mass (eq. 29)"),
+    ],
+};
+
+pub static DERIVATIVE_FORM: EnumType = EnumType {
+    name: "DerivativeForm",
+    description: "Form of the time derivative of the power term beta*P(e)",
+    items: &[
+        ("exact", 1, "beta*r*|e|^(r-1)*e', the true derivative (default)"),
+        ("printed", 2, "beta*r*e^r*e' as eqs. 15/21 print it (diverges on reference steps)"),
+    ],
+};
+
+pub static ADAPTATION: EnumType = EnumType {
+    name: "Adaptation",
+    description: "When the estimator of eq. 26 integrates",
+    items: &[
+        ("boundary_layer", 1, "Only while |s| <= delta (default)"),
+        ("always", 2, "Always, the paper as printed (diverges on reference steps)"),
+        ("off", 3, "Never: m_hat and d_hat stay at their start values"),
+    ],
+};
+
+impl AltitudeController {
+    /// Decode the enumeration codes into `params`.
+    fn decode_codes(&mut self) {
+        let (c, p) = (&self.codes, &mut self.params);
+        p.law = if c.law == Law::StSmc as i32 { Law::StSmc } else { Law::LrSmc };
+        p.derivative_form = if c.derivative_form == DerivativeForm::Printed as i32 {
+            DerivativeForm::Printed
+        } else {
+            DerivativeForm::Exact
+        };
+        p.adaptation = match c.adaptation {
+            2 => Adaptation::Always,
+            3 => Adaptation::Off,
+            _ => Adaptation::BoundaryLayer,
+        };
+    }
+
+    /// Compute the sample at the current inputs and states, and hold it as the outputs.
+    fn sample_and_hold(&mut self, ctx: &mut StepContext<'_>) -> Sample {
+        self.decode_codes();
+        let p = &self.params;
+        let smp = law::sample(&self.inputs, p, &self.states);
+        if smp.tilt_floored && !self.tilt_warned {
+            self.tilt_warned = true;
+            ctx.warn(format_args!(
+                "cos(phi)*cos(theta) = {:.6} is below cos_tilt_min = {}; the thrust is computed with the floor (logged once)",
+                self.inputs.phi.cos() * self.inputs.theta.cos(),
+                p.cos_tilt_min
+            ));
+        }
+        let (m_hat, d_hat) = match p.law {
+            Law::LrSmc => (self.states.m_hat, self.states.d_hat),
+            Law::StSmc => (p.m_nominal, 0.0),
+        };
+        self.outputs = Outputs {
+            thrust: smp.thrust,
+            m_hat,
+            d_hat,
+            s: smp.s,
+            e: smp.e,
+            saturated: smp.saturated,
+        };
+        smp
+    }
+}
+
+impl Model for AltitudeController {
+    const INFO: ModelInfo = ModelInfo {
+        model_identifier: "AltitudeController",
+        model_name: "AltitudeController",
+        guid: "{5b2f6c1e-8f1d-4a57-9b8e-0c7d3a6e2f41}",
+        description: "Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline",
+        author: "Hoverload",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 0.001 },
+    };
+
+    fn variables() -> &'static [Variable<Self>] {
+        variables::TABLE
+    }
+
+    fn enum_types() -> &'static [&'static EnumType] {
+        static TYPES: [&EnumType; 3] = [&LAW, &DERIVATIVE_FORM, &ADAPTATION];
+        &TYPES
+    }
+
+    fn validate(&self, initialized: bool) -> Result<(), String> {
+        let r = &self.params;
+        let mut problems = Vec::new();
+        if r.thrust_min > r.thrust_max {
+            problems.push(format!("thrust_min = {} > thrust_max = {}", r.thrust_min, r.thrust_max));
+        }
+        if r.m_hat_min > r.m_hat_max {
+            problems.push(format!("m_hat_min = {} > m_hat_max = {}", r.m_hat_min, r.m_hat_max));
+        }
+        if !initialized
+            && self.codes.law == Law::LrSmc as i32
+            && !(r.m_hat_min <= self.m_hat_start && self.m_hat_start <= r.m_hat_max)
+        {
+            problems.push(format!(
+                "m_hat_start = {} outside [m_hat_min, m_hat_max] = [{}, {}]",
+                self.m_hat_start, r.m_hat_min, r.m_hat_max
+            ));
+        }
+        if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
+    }
+
+    fn initialize(&mut self, _time: f64, ctx: &mut StepContext<'_>) {
+        self.states = States { m_hat: self.m_hat_start, d_hat: self.d_hat_start, st_integral: 0.0 };
+        self.sample_and_hold(ctx);
+    }
+
+    fn do_step(&mut self, _time: f64, h: f64, ctx: &mut StepContext<'_>) -> StepOutcome {
+        let smp = self.sample_and_hold(ctx);
+        law::advance(&mut self.states, &smp, &self.params, h);
+        StepOutcome::Completed
+    }
+
+    fn write_hidden(&self, w: &mut StateWriter) {
+        w.f64(self.states.m_hat);
+        w.f64(self.states.d_hat);
+        w.f64(self.states.st_integral);
+        w.bool(self.tilt_warned);
+    }
+
+    fn read_hidden(&mut self, r: &mut StateReader<'_>) -> Result<(), String> {
+        self.states.m_hat = r.f64()?;
+        self.states.d_hat = r.f64()?;
+        self.states.st_integral = r.f64()?;
+        self.tilt_warned = r.bool()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,6 @@
+//! The models shipped as FMUs. Safe Rust only: each model is a struct that implements
+//! [`crate::fmi2::Model`]; the FMI layer does everything else.
+#![forbid(unsafe_code)]
+
+pub mod controller;
+pub mod probe;

@@ -1,0 +1,173 @@
+"""Independent Python transcription of SPEC.md section 1 (the AltitudeController), for the tests.
+
+Written from the text of SPEC.md only (not from the Rust sources), with the FMU's documented
+choices where SPEC is open:
+
+- ``step(tc, h)`` = ``fmi2DoStep``: outputs are computed from the inputs last set and the
+  estimator state at tc; then m_hat, d_hat (or the super-twisting integral I) advance by one
+  explicit Euler step of length h with the values computed at tc.  The outputs returned are the
+  sample at tc (m_hat, d_hat before the update).
+- ``initialize()`` = ``fmi2ExitInitializationMode``: outputs from the initial inputs with
+  m_hat = m_hat_start, d_hat = d_hat_start, I = 0; nothing advanced.
+- adaptation 1 (boundary_layer): update only if |s| <= delta; 2 (always); 3 (off).  After an
+  update m_hat is clamped to [m_hat_min, m_hat_max]; d_hat is never clamped.
+- r = q/p; P(e) = sign(e)|e|^r; exact D = beta*r*|e|^(r-1)*e' with |e| floored at
+  singularity_floor in that factor only when r < 1; printed D = beta*r*sign(e)*|e|^r*e'.
+- tilt = cos(phi)cos(theta) floored at cos_tilt_min.
+- thrust = clamp(u_put/tilt, thrust_min, thrust_max); saturated = u_put/tilt outside the limits.
+- law 2 (stsmc): s = e' + beta_st*e; thrust from eq. 29 with m_nominal; I += h*sign(s) after the
+  thrust (sign(0) = 0); outputs m_hat = m_nominal and d_hat = 0; the estimators do not run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+
+def _sign(x: float) -> float:
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+DEFAULTS: dict[str, float | int] = {
+    # Table 2 of the paper / SPEC section 1
+    "a0": 10.0,
+    "b": 3.0,
+    "beta": 1.5,
+    "p": 1.0,
+    "q": 3.0,
+    "delta": 1.0,
+    "g": 9.8,
+    "k1": 7.5,
+    "k2": 8.0,
+    "gamma1": 1.5,
+    "gamma2": 2.0,
+    "beta_st": 1.25,
+    "k3": 3.5,
+    "k4": 6.0,
+    # SPEC sections 1 and 2
+    "m_hat_start": 2.0,
+    "d_hat_start": 0.0,
+    "m_nominal": 2.0,
+    "m_hat_min": 0.05,
+    "m_hat_max": 1000.0,
+    "singularity_floor": 1e-3,
+    "thrust_min": 0.0,
+    "thrust_max": 1e6,
+    "cos_tilt_min": 0.5,
+    # enumerations
+    "law": 1,  # lrsmc=1, stsmc=2
+    "derivative_form": 1,  # exact=1, printed=2
+    "adaptation": 1,  # boundary_layer=1, always=2, off=3
+}
+
+
+class Sample(NamedTuple):
+    """The controller outputs at one sample, plus internals useful to a test."""
+
+    thrust: float
+    m_hat: float
+    d_hat: float
+    s: float
+    e: float
+    saturated: bool
+    raw: float
+    """u_put / tilt before the clamp."""
+
+
+@dataclass
+class ReferenceController:
+    """The AltitudeController of SPEC section 1, one sample per :meth:`step`."""
+
+    params: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        unknown = set(self.params) - set(DEFAULTS)
+        if unknown:
+            raise KeyError(f"unknown parameters {sorted(unknown)}")
+        p = dict(DEFAULTS)
+        p.update(self.params)
+        self.p = p
+        self.m_hat = float(p["m_hat_start"])
+        self.d_hat = float(p["d_hat_start"])
+        self.integral = 0.0
+        self.inputs = (0.0,) * 7
+
+    def set_inputs(
+        self, z: float, vz: float, z_ref: float, vz_ref: float, az_ref: float, phi: float, theta: float
+    ) -> None:
+        self.inputs = (z, vz, z_ref, vz_ref, az_ref, phi, theta)
+
+    def _evaluate(self) -> tuple[Sample, float]:
+        """Outputs from the current inputs and state; also returns u_hat_1z (0 for stsmc)."""
+        p = self.p
+        z, vz, z_ref, vz_ref, az_ref, phi, theta = self.inputs
+        g = p["g"]
+        e = z - z_ref
+        ed = vz - vz_ref
+        tilt = math.cos(phi) * math.cos(theta)
+        if tilt < p["cos_tilt_min"]:
+            tilt = p["cos_tilt_min"]
+        if p["law"] == 2:
+            s = ed + p["beta_st"] * e
+            u = p["m_nominal"] * (
+                g + az_ref - p["beta_st"] * ed - p["k3"] * math.sqrt(abs(s)) * _sign(s) - p["k4"] * self.integral
+            )
+            raw = u / tilt
+            m_hat_out = p["m_nominal"]
+            d_hat_out = 0.0
+            u1z = 0.0
+        else:
+            r = p["q"] / p["p"]
+            abs_ed = abs(ed)
+            alpha = p["b"] ** abs_ed - 1.0
+            a = p["a0"] + alpha * abs_ed
+            abs_e = abs(e)
+            power = _sign(e) * abs_e**r
+            s = ed + a * e + p["beta"] * power
+            if p["derivative_form"] == 2:
+                d_term = p["beta"] * r * _sign(e) * abs_e**r * ed
+            else:
+                base = max(abs_e, p["singularity_floor"]) if r < 1.0 else abs_e
+                d_term = p["beta"] * r * base ** (r - 1.0) * ed
+            sat = min(max(s / p["delta"], -1.0), 1.0)
+            reach = -p["k1"] * math.sqrt(abs(s)) * sat - p["k2"] * math.asinh(s)
+            u1z = az_ref + g - a * ed - d_term + reach
+            u_put = self.m_hat * u1z - self.d_hat
+            raw = u_put / tilt
+            m_hat_out = self.m_hat
+            d_hat_out = self.d_hat
+        lo = p["thrust_min"]
+        hi = p["thrust_max"]
+        thrust = min(max(raw, lo), hi)
+        saturated = raw < lo or raw > hi
+        return Sample(thrust, m_hat_out, d_hat_out, s, e, saturated, raw), u1z
+
+    def initialize(self) -> Sample:
+        """fmi2ExitInitializationMode: outputs from the initial inputs, nothing advanced."""
+        self.m_hat = float(self.p["m_hat_start"])
+        self.d_hat = float(self.p["d_hat_start"])
+        self.integral = 0.0
+        return self._evaluate()[0]
+
+    def step(self, tc: float, h: float) -> Sample:
+        """fmi2DoStep(tc, h): the sample at tc, then one explicit Euler step of the estimators."""
+        p = self.p
+        out, u1z = self._evaluate()
+        s = out.s
+        if p["law"] == 2:
+            self.integral += h * _sign(s)
+        else:
+            mode = p["adaptation"]
+            if mode == 2 or (mode == 1 and abs(s) <= p["delta"]):
+                d_rate = p["gamma1"] * s
+                m_rate = -p["gamma2"] * s * u1z
+                self.d_hat += h * d_rate
+                self.m_hat += h * m_rate
+                self.m_hat = min(max(self.m_hat, p["m_hat_min"]), p["m_hat_max"])
+        return out
