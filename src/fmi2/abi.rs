@@ -284,13 +284,23 @@ pub unsafe fn instantiate<M: Model>(
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: caller contract for every pointer read below.
         unsafe {
-            instantiate_checked::<M>(instance_name, fmu_type, guid, resource_location, functions, logging_on)
+            instantiate_checked::<M>(
+                instance_name,
+                fmu_type,
+                guid,
+                resource_location,
+                functions,
+                logging_on,
+            )
         }
     }));
     match result {
         Ok(c) => c,
         Err(payload) => {
-            stderr_note::<M>("fmi2Instantiate", &format!("internal error (panic: {})", panic_text(&*payload)));
+            stderr_note::<M>(
+                "fmi2Instantiate",
+                &format!("internal error (panic: {})", panic_text(&*payload)),
+            );
             std::ptr::null_mut()
         }
     }
@@ -312,7 +322,10 @@ unsafe fn instantiate_checked<M: Model>(
     // SAFETY: non-NULL, caller contract.
     let functions = unsafe { &*functions };
     let Some(logger) = functions.logger else {
-        stderr_note::<M>(F, "functions->logger is NULL (the standard requires a logger)");
+        stderr_note::<M>(
+            F,
+            "functions->logger is NULL (the standard requires a logger)",
+        );
         return std::ptr::null_mut();
     };
     let name = if instance_name.is_null() {
@@ -352,36 +365,58 @@ unsafe fn instantiate_checked<M: Model>(
         ));
     }
     if functions.allocate_memory.is_none() || functions.free_memory.is_none() {
-        return refuse("functions->allocateMemory or ->freeMemory is NULL (both are required by FMI 2.0)".into());
+        return refuse(
+            "functions->allocateMemory or ->freeMemory is NULL (both are required by FMI 2.0)"
+                .into(),
+        );
     }
     let resource = if resource_location.is_null() {
         None
     } else {
         // SAFETY: non-NULL, caller contract.
-        Some(unsafe { CStr::from_ptr(resource_location) }.to_string_lossy().into_owned())
+        Some(
+            unsafe { CStr::from_ptr(resource_location) }
+                .to_string_lossy()
+                .into_owned(),
+        )
     };
     let note_resource = match resource.as_deref() {
-        None | Some("") => Some("fmuResourceLocation is NULL or empty; this FMU needs no resources, continuing"),
+        None | Some("") => {
+            Some("fmuResourceLocation is NULL or empty; this FMU needs no resources, continuing")
+        }
         Some(r) if r.starts_with("file:") => None,
         Some(r) => {
-            return refuse(format!("fmuResourceLocation \"{r}\" is not a file URI (file:///...)"));
+            return refuse(format!(
+                "fmuResourceLocation \"{r}\" is not a file URI (file:///...)"
+            ));
         }
     };
     let display_name = name.to_string_lossy().into_owned();
     let mut inst = Instance::<M>::new(display_name, Box::new(log.clone()), logging_on != 0);
     if let Some(note) = note_resource {
-        inst.log(Status::Warning, Category::StatusWarning, format_args!("{F}: {note}"));
+        inst.log(
+            Status::Warning,
+            Category::StatusWarning,
+            format_args!("{F}: {note}"),
+        );
     }
     inst.log(
         Status::Ok,
         Category::Events,
-        format_args!("{F}: {} instantiated (GUID {})", M::INFO.model_identifier, M::INFO.guid),
+        format_args!(
+            "{F}: {} instantiated (GUID {})",
+            M::INFO.model_identifier,
+            M::INFO.guid
+        ),
     );
     let comp = Box::new(Component::<M> {
         magic: Component::<M>::MAGIC,
         busy: AtomicBool::new(false),
         logger: log,
-        inner: UnsafeCell::new(Inner { inst, strings: Vec::new() }),
+        inner: UnsafeCell::new(Inner {
+            inst,
+            strings: Vec::new(),
+        }),
     });
     Box::into_raw(comp).cast()
 }
@@ -434,7 +469,9 @@ pub unsafe fn set_debug_logging<M: Model>(
             let mut names: Vec<&[u8]> = Vec::with_capacity(cats.len());
             for &p in cats {
                 if p.is_null() {
-                    return s.inst.fail(F, Status::Error, format_args!("a category name is NULL"));
+                    return s
+                        .inst
+                        .fail(F, Status::Error, format_args!("a category name is NULL"));
                 }
                 names.push(CStr::from_ptr(p).to_bytes());
             }
@@ -453,17 +490,26 @@ pub unsafe fn setup_experiment<M: Model>(
 ) -> fmi2Status {
     unsafe {
         entry::<M>(c, Func::SetupExperiment, |s| {
-            s.inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
+            s.inst
+                .setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
         })
     }
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::EnterInitializationMode, |s| s.inst.enter_initialization_mode()) }
+    unsafe {
+        entry::<M>(c, Func::EnterInitializationMode, |s| {
+            s.inst.enter_initialization_mode()
+        })
+    }
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::ExitInitializationMode, |s| s.inst.exit_initialization_mode()) }
+    unsafe {
+        entry::<M>(c, Func::ExitInitializationMode, |s| {
+            s.inst.exit_initialization_mode()
+        })
+    }
 }
 
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
@@ -608,7 +654,9 @@ pub unsafe fn set_string<M: Model>(
             let mut texts: Vec<Result<&str, &[u8]>> = Vec::with_capacity(ptrs.len());
             for &p in ptrs {
                 if p.is_null() {
-                    return s.inst.fail(F, Status::Error, format_args!("a value[] string is NULL"));
+                    return s
+                        .inst
+                        .fail(F, Status::Error, format_args!("a value[] string is NULL"));
                 }
                 let bytes = CStr::from_ptr(p).to_bytes();
                 texts.push(std::str::from_utf8(bytes).map_err(|_| bytes));
@@ -633,7 +681,12 @@ impl<M: Model> StateBox<M> {
     const MAGIC: u64 = STATE_MAGIC ^ model_tag(M::INFO.guid);
 
     fn new(snap: Snapshot<M>) -> *mut StateBox<M> {
-        Box::into_raw(Box::new(StateBox { magic: Self::MAGIC, snap, encoded: None, spare: Vec::new() }))
+        Box::into_raw(Box::new(StateBox {
+            magic: Self::MAGIC,
+            snap,
+            encoded: None,
+            spare: Vec::new(),
+        }))
     }
 
     /// SAFETY: `p` must be NULL or a state pointer this library handed out and not yet freed.
@@ -671,7 +724,9 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     unsafe {
         entry::<M>(c, F, |s| {
             if state.is_null() {
-                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+                return s
+                    .inst
+                    .fail(F, Status::Error, format_args!("FMUstate* is NULL"));
             }
             if let Some(existing) = StateBox::<M>::from_ptr(*state) {
                 s.inst.get_fmu_state(Some(&mut existing.snap))?;
@@ -705,7 +760,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
         entry::<M>(c, F, |s| {
             s.inst.check(F)?;
             if state.is_null() {
-                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+                return s
+                    .inst
+                    .fail(F, Status::Error, format_args!("FMUstate* is NULL"));
             }
             if (*state).is_null() {
                 return Ok(Status::Ok); // nothing to free, as free(NULL)
@@ -768,7 +825,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                     format_args!("size {size} is smaller than the serialized state ({need} bytes; ask fmi2SerializedFMUstateSize)"),
                 );
             }
-            let dst = arg(&mut s.inst, F, slice_mut(out.cast::<u8>(), bytes.len(), "serializedState[]"))?;
+            let dst = arg(
+                &mut s.inst,
+                F,
+                slice_mut(out.cast::<u8>(), bytes.len(), "serializedState[]"),
+            )?;
             dst.copy_from_slice(bytes);
             Ok(Status::Ok)
         })
@@ -786,9 +847,15 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         entry::<M>(c, F, |s| {
             s.inst.check(F)?;
             if state.is_null() {
-                return s.inst.fail(F, Status::Error, format_args!("FMUstate* is NULL"));
+                return s
+                    .inst
+                    .fail(F, Status::Error, format_args!("FMUstate* is NULL"));
             }
-            let bytes = arg(&mut s.inst, F, slice(data.cast::<u8>(), size, "serializedState[]"))?;
+            let bytes = arg(
+                &mut s.inst,
+                F,
+                slice(data.cast::<u8>(), size, "serializedState[]"),
+            )?;
             let snap = s.inst.deserialize(bytes)?;
             if let Some(existing) = StateBox::<M>::from_ptr(*state) {
                 existing.snap = snap;
@@ -802,26 +869,51 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::GetDirectionalDerivative, |s| s.inst.unsupported(Func::GetDirectionalDerivative)) }
+    unsafe {
+        entry::<M>(c, Func::GetDirectionalDerivative, |s| {
+            s.inst.unsupported(Func::GetDirectionalDerivative)
+        })
+    }
 }
 
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::SetRealInputDerivatives, |s| s.inst.unsupported(Func::SetRealInputDerivatives)) }
+    unsafe {
+        entry::<M>(c, Func::SetRealInputDerivatives, |s| {
+            s.inst.unsupported(Func::SetRealInputDerivatives)
+        })
+    }
 }
 
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::GetRealOutputDerivatives, |s| s.inst.unsupported(Func::GetRealOutputDerivatives)) }
+    unsafe {
+        entry::<M>(c, Func::GetRealOutputDerivatives, |s| {
+            s.inst.unsupported(Func::GetRealOutputDerivatives)
+        })
+    }
 }
 
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
     unsafe { entry::<M>(c, Func::DoStep, |s| s.inst.do_step(t, h)) }
 }
 
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::CancelStep, |s| s.inst.check(Func::CancelStep).map(|_| Status::Ok)) }
+    unsafe {
+        entry::<M>(c, Func::CancelStep, |s| {
+            s.inst.check(Func::CancelStep).map(|_| Status::Ok)
+        })
+    }
 }
 
-pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     const F: Func = Func::GetStatus;
     unsafe {
         entry::<M>(c, F, |s| {
@@ -831,7 +923,11 @@ pub unsafe fn get_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value
     }
 }
 
-pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     const F: Func = Func::GetRealStatus;
     unsafe {
         entry::<M>(c, F, |s| {
@@ -839,7 +935,9 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
             let st = s.inst.get_real_status(kind, &mut v)?;
             if st == Status::Ok {
                 if value.is_null() {
-                    return s.inst.fail(F, Status::Error, format_args!("value* is NULL"));
+                    return s
+                        .inst
+                        .fail(F, Status::Error, format_args!("value* is NULL"));
                 }
                 *value = v;
             }
@@ -848,11 +946,23 @@ pub unsafe fn get_real_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, 
     }
 }
 
-pub unsafe fn get_integer_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
-    unsafe { entry::<M>(c, Func::GetIntegerStatus, |s| s.inst.get_integer_status(kind)) }
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        entry::<M>(c, Func::GetIntegerStatus, |s| {
+            s.inst.get_integer_status(kind)
+        })
+    }
 }
 
-pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     const F: Func = Func::GetBooleanStatus;
     unsafe {
         entry::<M>(c, F, |s| {
@@ -860,7 +970,9 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
             let st = s.inst.get_boolean_status(kind, &mut v)?;
             if st == Status::Ok {
                 if value.is_null() {
-                    return s.inst.fail(F, Status::Error, format_args!("value* is NULL"));
+                    return s
+                        .inst
+                        .fail(F, Status::Error, format_args!("value* is NULL"));
                 }
                 *value = v as fmi2Boolean;
             }
@@ -869,7 +981,11 @@ pub unsafe fn get_boolean_status<M: Model>(c: fmi2Component, kind: fmi2StatusKin
     }
 }
 
-pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
     unsafe { entry::<M>(c, Func::GetStringStatus, |s| s.inst.get_string_status(kind)) }
 }
 
@@ -878,78 +994,274 @@ pub unsafe fn get_string_status<M: Model>(c: fmi2Component, kind: fmi2StatusKind
 macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
-            use $crate::fmi2::abi::*;
             use ::std::ffi::c_char;
+            use $crate::fmi2::abi::*;
             type M = $model;
 
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { get_types_platform() }
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                get_types_platform()
+            }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char { get_version() }
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                get_version()
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status { unsafe { set_debug_logging::<M>(c, on, n, cats) } }
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                on: fmi2Boolean,
+                n: usize,
+                cats: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { set_debug_logging::<M>(c, on, n, cats) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component { unsafe { instantiate::<M>(name, ty, guid, res, f, visible, logging) } }
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: fmi2String,
+                ty: fmi2Type,
+                guid: fmi2String,
+                res: fmi2String,
+                f: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                logging: fmi2Boolean,
+            ) -> fmi2Component {
+                unsafe { instantiate::<M>(name, ty, guid, res, f, visible, logging) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { unsafe { free_instance::<M>(c) } }
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+                unsafe { free_instance::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, tol_def: fmi2Boolean, tol: fmi2Real, start: fmi2Real, stop_def: fmi2Boolean, stop: fmi2Real) -> fmi2Status { unsafe { setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) } }
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                tol_def: fmi2Boolean,
+                tol: fmi2Real,
+                start: fmi2Real,
+                stop_def: fmi2Boolean,
+                stop: fmi2Real,
+            ) -> fmi2Status {
+                unsafe { setup_experiment::<M>(c, tol_def, tol, start, stop_def, stop) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { enter_initialization_mode::<M>(c) } }
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { enter_initialization_mode::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { unsafe { exit_initialization_mode::<M>(c) } }
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                unsafe { exit_initialization_mode::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { unsafe { terminate::<M>(c) } }
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                unsafe { terminate::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { unsafe { reset::<M>(c) } }
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                unsafe { reset::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { unsafe { get_real::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { get_real::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status { unsafe { get_integer::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { get_integer::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status { unsafe { get_boolean::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { get_boolean::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status { unsafe { get_string::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
+                unsafe { get_string::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { unsafe { set_real::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { set_real::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status { unsafe { set_integer::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { set_integer::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status { unsafe { set_boolean::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { set_boolean::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status { unsafe { set_string::<M>(c, vr, n, v) } }
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status {
+                unsafe { set_string::<M>(c, vr, n, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { get_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { get_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { unsafe { set_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { set_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { free_fmu_state::<M>(c, s) } }
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: fmi2Component,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { free_fmu_state::<M>(c, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { unsafe { serialized_fmu_state_size::<M>(c, s, size) } }
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
+                unsafe { serialized_fmu_state_size::<M>(c, s, size) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, out: *mut fmi2Byte, size: usize) -> fmi2Status { unsafe { serialize_fmu_state::<M>(c, s, out, size) } }
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                s: fmi2FMUstate,
+                out: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
+                unsafe { serialize_fmu_state::<M>(c, s, out, size) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, data: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { unsafe { deserialize_fmu_state::<M>(c, data, size, s) } }
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                data: *const fmi2Byte,
+                size: usize,
+                s: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                unsafe { deserialize_fmu_state::<M>(c, data, size, s) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _vu: *const fmi2ValueReference, _nu: usize, _vk: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status { unsafe { get_directional_derivative::<M>(c) } }
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                _vu: *const fmi2ValueReference,
+                _nu: usize,
+                _vk: *const fmi2ValueReference,
+                _nk: usize,
+                _dk: *const fmi2Real,
+                _du: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { get_directional_derivative::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status { unsafe { set_real_input_derivatives::<M>(c) } }
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _order: *const fmi2Integer,
+                _v: *const fmi2Real,
+            ) -> fmi2Status {
+                unsafe { set_real_input_derivatives::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize, _order: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status { unsafe { get_real_output_derivatives::<M>(c) } }
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _n: usize,
+                _order: *const fmi2Integer,
+                _v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { get_real_output_derivatives::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status { unsafe { do_step::<M>(c, t, h, no_prior) } }
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                no_prior: fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { do_step::<M>(c, t, h, no_prior) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status { unsafe { cancel_step::<M>(c) } }
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                unsafe { cancel_step::<M>(c) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { unsafe { get_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Status,
+            ) -> fmi2Status {
+                unsafe { get_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status { unsafe { get_real_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
+                unsafe { get_real_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status { unsafe { get_integer_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
+                unsafe { get_integer_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status { unsafe { get_boolean_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { get_boolean_status::<M>(c, k, v) }
+            }
             #[unsafe(no_mangle)]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status { unsafe { get_string_status::<M>(c, k, v) } }
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                k: fmi2StatusKind,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
+                unsafe { get_string_status::<M>(c, k, v) }
+            }
         };
     };
 }

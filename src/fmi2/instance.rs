@@ -87,12 +87,24 @@ impl<M: Model> Instance<M> {
 
     /// Log a message subject to the category filter.
     pub fn log(&mut self, status: Status, category: Category, args: fmt::Arguments<'_>) {
-        emit(&*self.sink, &self.filter, &mut self.message, status, category, args);
+        emit(
+            &*self.sink,
+            &self.filter,
+            &mut self.message,
+            status,
+            category,
+            args,
+        );
     }
 
     /// Log the reason of a failing call and move to the state the status implies
     /// (`fmi2Error` → error, `fmi2Fatal` → fatal). Returns `Err(status)` for `?`.
-    pub fn fail<T>(&mut self, func: Func, status: Status, args: fmt::Arguments<'_>) -> CallResult<T> {
+    pub fn fail<T>(
+        &mut self,
+        func: Func,
+        status: Status,
+        args: fmt::Arguments<'_>,
+    ) -> CallResult<T> {
         self.message.clear();
         let _ = write!(self.message, "{}: {}", func.name(), args);
         if self.filter.passes(status, status.category()) {
@@ -121,12 +133,22 @@ impl<M: Model> Instance<M> {
             Ok(())
         } else {
             let phase = self.phase.name();
-            self.fail(func, Status::Error, format_args!("illegal call in state {phase}"))
+            self.fail(
+                func,
+                Status::Error,
+                format_args!("illegal call in state {phase}"),
+            )
         }
     }
 
     fn context_run<R>(&mut self, f: impl FnOnce(&mut M, &mut StepContext<'_>) -> R) -> (R, Status) {
-        let Instance { sink, filter, message, model, .. } = self;
+        let Instance {
+            sink,
+            filter,
+            message,
+            model,
+            ..
+        } = self;
         let mut sink_fn = |status: Status, category: Category, args: fmt::Arguments<'_>| {
             emit(&**sink, filter, message, status, category, args)
         };
@@ -192,7 +214,11 @@ impl<M: Model> Instance<M> {
         self.phase = Phase::InitializationMode;
         self.outputs_stale = true;
         let t = self.time;
-        self.log(Status::Ok, Category::Events, format_args!("entered initialization mode at t = {t}"));
+        self.log(
+            Status::Ok,
+            Category::Events,
+            format_args!("entered initialization mode at t = {t}"),
+        );
         Ok(Status::Ok)
     }
 
@@ -209,7 +235,11 @@ impl<M: Model> Instance<M> {
         let ((), worst) = self.context_run(|m, ctx| m.initialize(time, ctx));
         self.outputs_stale = false;
         self.phase = Phase::StepComplete;
-        self.log(Status::Ok, Category::Events, format_args!("initialized at t = {time}"));
+        self.log(
+            Status::Ok,
+            Category::Events,
+            format_args!("initialized at t = {time}"),
+        );
         Ok(worst)
     }
 
@@ -217,7 +247,11 @@ impl<M: Model> Instance<M> {
         self.check(Func::Terminate)?;
         self.phase = Phase::Terminated;
         let t = self.time;
-        self.log(Status::Ok, Category::Events, format_args!("terminated at t = {t}"));
+        self.log(
+            Status::Ok,
+            Category::Events,
+            format_args!("terminated at t = {t}"),
+        );
         Ok(Status::Ok)
     }
 
@@ -231,7 +265,11 @@ impl<M: Model> Instance<M> {
         self.outputs_stale = true;
         self.terminate_requested = false;
         self.filter = self.initial_filter;
-        self.log(Status::Ok, Category::Events, format_args!("reset to the instantiated state"));
+        self.log(
+            Status::Ok,
+            Category::Events,
+            format_args!("reset to the instantiated state"),
+        );
         Ok(Status::Ok)
     }
 
@@ -254,7 +292,10 @@ impl<M: Model> Instance<M> {
             None => self.fail(
                 func,
                 Status::Error,
-                format_args!("unknown value reference {vr} (this model has 0..{})", M::variables().len()),
+                format_args!(
+                    "unknown value reference {vr} (this model has 0..{})",
+                    M::variables().len()
+                ),
             ),
         }
     }
@@ -292,7 +333,11 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&Variable<M>, &mut M) -> T,
     ) -> CallResult {
         self.check(func)?;
-        let status = if vrs.is_empty() { Status::Ok } else { self.refresh_outputs() };
+        let status = if vrs.is_empty() {
+            Status::Ok
+        } else {
+            self.refresh_outputs()
+        };
         for (vr, out) in vrs.iter().zip(values.iter_mut()) {
             let v = self.lookup(func, *vr, want)?;
             *out = read(v, &mut self.model);
@@ -301,31 +346,53 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
-        self.get(Func::GetReal, BaseType::Real, vrs, values, |v, m| match &v.kind {
-            Kind::Real { access, .. } => *access(m),
-            _ => unreachable!("type checked by lookup"),
-        })
+        self.get(
+            Func::GetReal,
+            BaseType::Real,
+            vrs,
+            values,
+            |v, m| match &v.kind {
+                Kind::Real { access, .. } => *access(m),
+                _ => unreachable!("type checked by lookup"),
+            },
+        )
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        self.get(Func::GetInteger, BaseType::Integer, vrs, values, |v, m| match &v.kind {
-            Kind::Integer { access, .. } | Kind::Enumeration { access, .. } => *access(m),
-            _ => unreachable!("type checked by lookup"),
-        })
+        self.get(
+            Func::GetInteger,
+            BaseType::Integer,
+            vrs,
+            values,
+            |v, m| match &v.kind {
+                Kind::Integer { access, .. } | Kind::Enumeration { access, .. } => *access(m),
+                _ => unreachable!("type checked by lookup"),
+            },
+        )
     }
 
     /// Booleans as `fmi2Boolean` (1 = true, 0 = false).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        self.get(Func::GetBoolean, BaseType::Boolean, vrs, values, |v, m| match &v.kind {
-            Kind::Boolean { access, .. } => *access(m) as i32,
-            _ => unreachable!("type checked by lookup"),
-        })
+        self.get(
+            Func::GetBoolean,
+            BaseType::Boolean,
+            vrs,
+            values,
+            |v, m| match &v.kind {
+                Kind::Boolean { access, .. } => *access(m) as i32,
+                _ => unreachable!("type checked by lookup"),
+            },
+        )
     }
 
     /// Strings are handed to `out` one by one (the C layer keeps them alive).
     pub fn get_string(&mut self, vrs: &[u32], mut out: impl FnMut(usize, &str)) -> CallResult {
         self.check(Func::GetString)?;
-        let status = if vrs.is_empty() { Status::Ok } else { self.refresh_outputs() };
+        let status = if vrs.is_empty() {
+            Status::Ok
+        } else {
+            self.refresh_outputs()
+        };
         for (i, vr) in vrs.iter().enumerate() {
             let v = self.lookup(Func::GetString, *vr, BaseType::String)?;
             if let Kind::String { access, .. } = &v.kind {
@@ -360,7 +427,10 @@ impl<M: Model> Instance<M> {
                 self.log(
                     Status::Discard,
                     Category::StatusDiscard,
-                    format_args!("{}: {name} = {value} refused: {why}; nothing was set", func.name()),
+                    format_args!(
+                        "{}: {name} = {value} refused: {why}; nothing was set",
+                        func.name()
+                    ),
                 );
                 return Ok(Status::Discard);
             }
@@ -377,7 +447,10 @@ impl<M: Model> Instance<M> {
                 self.log(
                     Status::Discard,
                     Category::StatusDiscard,
-                    format_args!("{}: refused, the parameters would be inconsistent: {why}; nothing was set", func.name()),
+                    format_args!(
+                        "{}: refused, the parameters would be inconsistent: {why}; nothing was set",
+                        func.name()
+                    ),
                 );
                 return Ok(Status::Discard);
             }
@@ -429,9 +502,16 @@ impl<M: Model> Instance<M> {
                     Err(format!("outside [{min}, {max}]"))
                 }
                 Kind::Enumeration { declared_type, .. } if !declared_type.contains(x) => {
-                    let items: Vec<String> =
-                        declared_type.items.iter().map(|(n, v, _)| format!("{n}={v}")).collect();
-                    Err(format!("no item of {} ({})", declared_type.name, items.join(", ")))
+                    let items: Vec<String> = declared_type
+                        .items
+                        .iter()
+                        .map(|(n, v, _)| format!("{n}={v}"))
+                        .collect();
+                    Err(format!(
+                        "no item of {} ({})",
+                        declared_type.name,
+                        items.join(", ")
+                    ))
                 }
                 _ => Ok(()),
             },
@@ -473,13 +553,17 @@ impl<M: Model> Instance<M> {
                 self.log(
                     Status::Discard,
                     Category::StatusDiscard,
-                    format_args!("fmi2SetString: {name} = \"{shown}\" refused: not UTF-8; nothing was set"),
+                    format_args!(
+                        "fmi2SetString: {name} = \"{shown}\" refused: not UTF-8; nothing was set"
+                    ),
                 );
                 return Ok(Status::Discard);
             }
         }
         for (vr, value) in vrs.iter().zip(values.iter()) {
-            if let (Kind::String { access, .. }, Ok(s)) = (&M::variables()[*vr as usize].kind, value) {
+            if let (Kind::String { access, .. }, Ok(s)) =
+                (&M::variables()[*vr as usize].kind, value)
+            {
                 let dst = access(&mut self.model);
                 dst.clear();
                 dst.push_str(s);
@@ -528,7 +612,9 @@ impl<M: Model> Instance<M> {
                 self.log(
                     Status::Discard,
                     Category::StatusDiscard,
-                    format_args!("fmi2DoStep: step from t = {tc} with h = {h} discarded: {message}"),
+                    format_args!(
+                        "fmi2DoStep: step from t = {tc} with h = {h} discarded: {message}"
+                    ),
                 );
                 Ok(Status::Discard)
             }
@@ -547,7 +633,10 @@ impl<M: Model> Instance<M> {
         self.log(
             Status::Discard,
             Category::StatusDiscard,
-            format_args!("{}: status kind {kind} is {what}; not provided", func.name()),
+            format_args!(
+                "{}: status kind {kind} is {what}; not provided",
+                func.name()
+            ),
         );
         Ok(Status::Discard)
     }
@@ -597,7 +686,10 @@ impl<M: Model> Instance<M> {
     // ----- FMU state ------------------------------------------------------------------------
 
     /// Copy the instance's state into `into` (reused) or a new snapshot.
-    pub fn get_fmu_state(&mut self, into: Option<&mut Snapshot<M>>) -> CallResult<Option<Snapshot<M>>> {
+    pub fn get_fmu_state(
+        &mut self,
+        into: Option<&mut Snapshot<M>>,
+    ) -> CallResult<Option<Snapshot<M>>> {
         self.check(Func::GetFMUstate)?;
         let snap = Snapshot {
             phase: self.phase,
@@ -634,12 +726,21 @@ impl<M: Model> Instance<M> {
         self.log(
             Status::Ok,
             Category::Events,
-            format_args!("FMU state restored (state {}, t = {})", snap.phase.name(), snap.time),
+            format_args!(
+                "FMU state restored (state {}, t = {})",
+                snap.phase.name(),
+                snap.time
+            ),
         );
     }
 
     /// Serialize a snapshot into `buf` (reused).
-    pub fn serialize(&mut self, func: Func, snap: &Snapshot<M>, buf: Vec<u8>) -> CallResult<Vec<u8>> {
+    pub fn serialize(
+        &mut self,
+        func: Func,
+        snap: &Snapshot<M>,
+        buf: Vec<u8>,
+    ) -> CallResult<Vec<u8>> {
         self.check(func)?;
         Ok(snapshot::encode(snap, buf))
     }

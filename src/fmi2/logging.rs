@@ -39,17 +39,23 @@ impl Category {
 
     pub fn description(self) -> &'static str {
         match self {
-            Category::Events => "Life-cycle and step events (instantiation, mode changes, resets, state restores)",
+            Category::Events => {
+                "Life-cycle and step events (instantiation, mode changes, resets, state restores)"
+            }
             Category::StatusWarning => "Messages of calls that returned fmi2Warning",
-            Category::StatusDiscard => "Messages of calls that returned fmi2Discard (refused values, failed steps)",
+            Category::StatusDiscard => {
+                "Messages of calls that returned fmi2Discard (refused values, failed steps)"
+            }
             Category::StatusError => "Messages of calls that returned fmi2Error",
             Category::StatusFatal => "Messages of calls that returned fmi2Fatal",
-            Category::All => "Every message, including per-call traces",
+            Category::All => "All of the categories above",
         }
     }
 
     pub fn from_name(name: &[u8]) -> Option<Category> {
-        Category::ALL.into_iter().find(|c| c.name().as_bytes() == name)
+        Category::ALL
+            .into_iter()
+            .find(|c| c.name().as_bytes() == name)
     }
 }
 
@@ -62,7 +68,9 @@ pub struct LogFilter {
 
 impl LogFilter {
     pub fn new(logging_on: bool) -> Self {
-        LogFilter { enabled: [logging_on; 6] }
+        LogFilter {
+            enabled: [logging_on; 6],
+        }
     }
 
     pub fn set(&mut self, category: Category, on: bool) {

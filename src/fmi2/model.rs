@@ -48,7 +48,10 @@ pub struct StepContext<'a> {
 
 impl<'a> StepContext<'a> {
     pub fn new(emit: &'a mut dyn FnMut(Status, Category, fmt::Arguments<'_>)) -> Self {
-        StepContext { emit, worst: Status::Ok }
+        StepContext {
+            emit,
+            worst: Status::Ok,
+        }
     }
 
     /// Report a warning: logged under `logStatusWarning`, and the call returns `fmi2Warning`.

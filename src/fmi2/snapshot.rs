@@ -93,12 +93,17 @@ impl<'a> StateReader<'a> {
                 self.pos = end;
                 Ok(s)
             }
-            None => Err(format!("truncated at byte {} (needed {} more)", self.pos, n)),
+            None => Err(format!(
+                "truncated at byte {} (needed {} more)",
+                self.pos, n
+            )),
         }
     }
     pub fn f64(&mut self) -> Result<f64, String> {
         let b = self.take(8)?;
-        Ok(f64::from_bits(u64::from_le_bytes(b.try_into().expect("8 bytes"))))
+        Ok(f64::from_bits(u64::from_le_bytes(
+            b.try_into().expect("8 bytes"),
+        )))
     }
     pub fn i32(&mut self) -> Result<i32, String> {
         let b = self.take(4)?;
@@ -188,7 +193,11 @@ pub fn decode<M: Model>(data: &[u8]) -> Result<Snapshot<M>, String> {
     let _reserved = r.u16()?;
     let total = r.u32()? as usize;
     if total != data.len() {
-        return Err(format!("length {} does not match the recorded length {}", data.len(), total));
+        return Err(format!(
+            "length {} does not match the recorded length {}",
+            data.len(),
+            total
+        ));
     }
     let (body, crc) = data.split_at(data.len() - 4);
     let crc = u32::from_le_bytes(crc.try_into().expect("4 bytes"));
@@ -219,10 +228,17 @@ pub fn decode<M: Model>(data: &[u8]) -> Result<Snapshot<M>, String> {
         match &v.kind {
             Kind::Real { access, .. } => *access(&mut snap.model) = r.f64()?,
             Kind::Integer { access, .. } => *access(&mut snap.model) = r.i32()?,
-            Kind::Enumeration { access, declared_type, .. } => {
+            Kind::Enumeration {
+                access,
+                declared_type,
+                ..
+            } => {
                 let x = r.i32()?;
                 if !declared_type.contains(x) {
-                    return Err(format!("{}: {} is no item of {}", v.name, x, declared_type.name));
+                    return Err(format!(
+                        "{}: {} is no item of {}",
+                        v.name, x, declared_type.name
+                    ));
                 }
                 *access(&mut snap.model) = x;
             }
@@ -235,7 +251,10 @@ pub fn decode<M: Model>(data: &[u8]) -> Result<Snapshot<M>, String> {
     }
     snap.model.read_hidden(&mut r)?;
     if r.remaining() != 0 {
-        return Err(format!("{} unexpected bytes after the model state", r.remaining()));
+        return Err(format!(
+            "{} unexpected bytes after the model state",
+            r.remaining()
+        ));
     }
     Ok(snap)
 }

@@ -72,7 +72,10 @@ pub enum Kind<M> {
         access: Access<M, i32>,
     },
     /// `fmi2Boolean`.
-    Boolean { start: bool, access: Access<M, bool> },
+    Boolean {
+        start: bool,
+        access: Access<M, bool>,
+    },
     /// `fmi2String`.
     String {
         start: &'static str,
@@ -142,7 +145,10 @@ impl EnumType {
     }
 
     pub fn item_name(&self, value: i32) -> Option<&'static str> {
-        self.items.iter().find(|&&(_, v, _)| v == value).map(|&(n, _, _)| n)
+        self.items
+            .iter()
+            .find(|&&(_, v, _)| v == value)
+            .map(|&(n, _, _)| n)
     }
 }
 
@@ -186,7 +192,10 @@ pub fn check_table<M>(table: &[Variable<M>]) -> Vec<String> {
     let mut problems = Vec::new();
     for (i, v) in table.iter().enumerate() {
         if v.vr as usize != i {
-            problems.push(format!("{}: value reference {} is not its row {}", v.name, v.vr, i));
+            problems.push(format!(
+                "{}: value reference {} is not its row {}",
+                v.name, v.vr, i
+            ));
         }
         if table[..i].iter().any(|w| w.name == v.name) {
             problems.push(format!("{}: duplicate name", v.name));
@@ -204,22 +213,43 @@ pub fn check_table<M>(table: &[Variable<M>]) -> Vec<String> {
             problems.push(format!("{}: only outputs list dependencies", v.name));
         }
         match &v.kind {
-            Kind::Real { start, min, max, unit, .. } => {
+            Kind::Real {
+                start,
+                min,
+                max,
+                unit,
+                ..
+            } => {
                 if !(min <= start && start <= max) || !start.is_finite() {
-                    problems.push(format!("{}: start {} outside [{}, {}]", v.name, start, min, max));
+                    problems.push(format!(
+                        "{}: start {} outside [{}, {}]",
+                        v.name, start, min, max
+                    ));
                 }
                 if unit.is_empty() {
                     problems.push(format!("{}: no unit", v.name));
                 }
             }
-            Kind::Integer { start, min, max, .. } => {
+            Kind::Integer {
+                start, min, max, ..
+            } => {
                 if !(min <= start && start <= max) {
-                    problems.push(format!("{}: start {} outside [{}, {}]", v.name, start, min, max));
+                    problems.push(format!(
+                        "{}: start {} outside [{}, {}]",
+                        v.name, start, min, max
+                    ));
                 }
             }
-            Kind::Enumeration { declared_type, start, .. } => {
+            Kind::Enumeration {
+                declared_type,
+                start,
+                ..
+            } => {
                 if !declared_type.contains(*start) {
-                    problems.push(format!("{}: start {} is no item of {}", v.name, start, declared_type.name));
+                    problems.push(format!(
+                        "{}: start {} is no item of {}",
+                        v.name, start, declared_type.name
+                    ));
                 }
             }
             Kind::Boolean { .. } | Kind::String { .. } => {}
@@ -247,7 +277,13 @@ impl<M> Variable<M> {
             causality: Causality::Input,
             variability: Variability::Continuous,
             description,
-            kind: Kind::Real { unit, start: 0.0, min: f64::NEG_INFINITY, max: f64::INFINITY, access },
+            kind: Kind::Real {
+                unit,
+                start: 0.0,
+                min: f64::NEG_INFINITY,
+                max: f64::INFINITY,
+                access,
+            },
             depends_on: &[],
         }
     }
@@ -268,7 +304,13 @@ impl<M> Variable<M> {
             causality: Causality::Output,
             variability,
             description,
-            kind: Kind::Real { unit, start: 0.0, min: f64::NEG_INFINITY, max: f64::INFINITY, access },
+            kind: Kind::Real {
+                unit,
+                start: 0.0,
+                min: f64::NEG_INFINITY,
+                max: f64::INFINITY,
+                access,
+            },
             depends_on,
         }
     }
@@ -287,7 +329,10 @@ impl<M> Variable<M> {
             causality: Causality::Output,
             variability: Variability::Discrete,
             description,
-            kind: Kind::Boolean { start: false, access },
+            kind: Kind::Boolean {
+                start: false,
+                access,
+            },
             depends_on,
         }
     }
@@ -310,7 +355,13 @@ impl<M> Variable<M> {
             causality: Causality::Parameter,
             variability,
             description,
-            kind: Kind::Real { unit, start, min: range.0, max: range.1, access },
+            kind: Kind::Real {
+                unit,
+                start,
+                min: range.0,
+                max: range.1,
+                access,
+            },
             depends_on: &[],
         }
     }
@@ -331,7 +382,11 @@ impl<M> Variable<M> {
             causality: Causality::Parameter,
             variability,
             description,
-            kind: Kind::Enumeration { declared_type, start, access },
+            kind: Kind::Enumeration {
+                declared_type,
+                start,
+                access,
+            },
             depends_on: &[],
         }
     }

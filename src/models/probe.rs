@@ -27,14 +27,21 @@ pub struct Probe {
 
 pub static TABLE: &[Variable<Probe>] = &[
     Variable::real_input(0, "u", "1", "Input copied to y at each step", |m| &mut m.u),
-    Variable::real_output(1, "y", Continuous, "1", "u at the last step", &["u"], |m| &mut m.y),
+    Variable::real_output(1, "y", Continuous, "1", "u at the last step", &["u"], |m| {
+        &mut m.y
+    }),
     Variable {
         name: "n",
         vr: 2,
         causality: Causality::Parameter,
         variability: Tunable,
         description: "An Integer parameter in [-10, 10]",
-        kind: Kind::Integer { start: 1, min: -10, max: 10, access: |m| &mut m.n },
+        kind: Kind::Integer {
+            start: 1,
+            min: -10,
+            max: 10,
+            access: |m| &mut m.n,
+        },
         depends_on: &[],
     },
     Variable {
@@ -43,7 +50,12 @@ pub static TABLE: &[Variable<Probe>] = &[
         causality: Causality::Output,
         variability: crate::fmi2::Variability::Discrete,
         description: "Number of steps taken",
-        kind: Kind::Integer { start: 0, min: i32::MIN, max: i32::MAX, access: |m| &mut m.steps },
+        kind: Kind::Integer {
+            start: 0,
+            min: i32::MIN,
+            max: i32::MAX,
+            access: |m| &mut m.steps,
+        },
         depends_on: &[],
     },
     Variable {
@@ -52,7 +64,10 @@ pub static TABLE: &[Variable<Probe>] = &[
         causality: Causality::Input,
         variability: crate::fmi2::Variability::Discrete,
         description: "A Boolean input",
-        kind: Kind::Boolean { start: false, access: |m| &mut m.flag },
+        kind: Kind::Boolean {
+            start: false,
+            access: |m| &mut m.flag,
+        },
         depends_on: &[],
     },
     Variable {
@@ -61,7 +76,10 @@ pub static TABLE: &[Variable<Probe>] = &[
         causality: Causality::Parameter,
         variability: Fixed,
         description: "A String parameter",
-        kind: Kind::String { start: "probe", access: |m| &mut m.label },
+        kind: Kind::String {
+            start: "probe",
+            access: |m| &mut m.label,
+        },
         depends_on: &[],
     },
     Variable {
@@ -70,7 +88,12 @@ pub static TABLE: &[Variable<Probe>] = &[
         causality: Causality::Parameter,
         variability: Tunable,
         description: "Panic inside fmi2DoStep when the step count reaches this value (0: never)",
-        kind: Kind::Integer { start: 0, min: 0, max: i32::MAX, access: |m| &mut m.panic_at_step },
+        kind: Kind::Integer {
+            start: 0,
+            min: 0,
+            max: i32::MAX,
+            access: |m| &mut m.panic_at_step,
+        },
         depends_on: &[],
     },
 ];
@@ -83,7 +106,11 @@ impl Model for Probe {
         description: "Test fixture of the FMI layer: one variable of each type, optional forced panic",
         author: "Hoverload",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001 },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.001,
+        },
     };
 
     fn variables() -> &'static [Variable<Self>] {

@@ -154,7 +154,11 @@ pub struct Sample {
 
 /// Sign-preserving real power sign(x)*|x|^r.
 pub fn signed_pow(x: f64, r: f64) -> f64 {
-    if x == 0.0 { 0.0 } else { x.signum() * x.abs().powf(r) }
+    if x == 0.0 {
+        0.0
+    } else {
+        x.signum() * x.abs().powf(r)
+    }
 }
 
 /// sat(s) of eq. 10: s/delta clamped to [-1, 1].
@@ -195,7 +199,11 @@ pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
     let s = ed + a * e + p.beta * signed_pow(e, r);
     let d = match p.derivative_form {
         DerivativeForm::Exact => {
-            let base = if r < 1.0 { e.abs().max(p.singularity_floor) } else { e.abs() };
+            let base = if r < 1.0 {
+                e.abs().max(p.singularity_floor)
+            } else {
+                e.abs()
+            };
             p.beta * r * base.powf(r - 1.0) * ed
         }
         DerivativeForm::Printed => p.beta * r * signed_pow(e, r) * ed,
@@ -204,7 +212,14 @@ pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
     let u1z = inp.az_ref + p.g - a * ed - d + reach;
     let u_put = st.m_hat * u1z - st.d_hat;
     let (thrust, saturated, tilt_floored) = to_thrust(u_put, inp, p);
-    Sample { thrust, s, e, u1z, saturated, tilt_floored }
+    Sample {
+        thrust,
+        s,
+        e,
+        u1z,
+        saturated,
+        tilt_floored,
+    }
 }
 
 /// The super-twisting baseline sample (eq. 29) with the integral state I.
@@ -212,9 +227,19 @@ pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
     let e = inp.z - inp.z_ref;
     let ed = inp.vz - inp.vz_ref;
     let s = ed + p.beta_st * e;
-    let acc = p.g + inp.az_ref - p.beta_st * ed - p.k3 * s.abs().sqrt() * sign0(s) - p.k4 * st.st_integral;
+    let acc = p.g + inp.az_ref
+        - p.beta_st * ed
+        - p.k3 * s.abs().sqrt() * sign0(s)
+        - p.k4 * st.st_integral;
     let (thrust, saturated, tilt_floored) = to_thrust(p.m_nominal * acc, inp, p);
-    Sample { thrust, s, e, u1z: 0.0, saturated, tilt_floored }
+    Sample {
+        thrust,
+        s,
+        e,
+        u1z: 0.0,
+        saturated,
+        tilt_floored,
+    }
 }
 
 /// The sample of the selected law.

@@ -12,7 +12,6 @@ use crate::fmi2::snapshot::{StateReader, StateWriter};
 use crate::fmi2::{EnumType, Model, Variable};
 use law::{Adaptation, DerivativeForm, Inputs, Law, Params, Sample, States};
 
-
 /// The held outputs of the last sample.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Outputs {
@@ -60,8 +59,16 @@ pub static LAW: EnumType = EnumType {
     name: "Law",
     description: "Control law computing the thrust",
     items: &[
-        ("lrsmc", 1, "Learning-rate sliding-mode control with mass and disturbance estimation (the paper's controller)"),
-        ("stsmc", 2, "Super-twisting sliding-mode baseline with fixed nominal mass (eq. 29)"),
+        (
+            "lrsmc",
+            1,
+            "Learning-rate sliding-mode control with mass and disturbance estimation (the paper's controller)",
+        ),
+        (
+            "stsmc",
+            2,
+            "Super-twisting sliding-mode baseline with fixed nominal mass (eq. 29)",
+        ),
     ],
 };
 
@@ -69,8 +76,16 @@ pub static DERIVATIVE_FORM: EnumType = EnumType {
     name: "DerivativeForm",
     description: "Form of the time derivative of the power term beta*P(e)",
     items: &[
-        ("exact", 1, "beta*r*|e|^(r-1)*e', the true derivative (default)"),
-        ("printed", 2, "beta*r*e^r*e' as eqs. 15/21 print it (diverges on reference steps)"),
+        (
+            "exact",
+            1,
+            "beta*r*|e|^(r-1)*e', the true derivative (default)",
+        ),
+        (
+            "printed",
+            2,
+            "beta*r*e^r*e' as eqs. 15/21 print it (diverges on reference steps)",
+        ),
     ],
 };
 
@@ -79,8 +94,16 @@ pub static ADAPTATION: EnumType = EnumType {
     description: "When the estimator of eq. 26 integrates",
     items: &[
         ("boundary_layer", 1, "Only while |s| <= delta (default)"),
-        ("always", 2, "Always, the paper as printed (diverges on reference steps)"),
-        ("off", 3, "Never: m_hat and d_hat stay at their start values"),
+        (
+            "always",
+            2,
+            "Always, the paper as printed (diverges on reference steps)",
+        ),
+        (
+            "off",
+            3,
+            "Never: m_hat and d_hat stay at their start values",
+        ),
     ],
 };
 
@@ -88,7 +111,11 @@ impl AltitudeController {
     /// Decode the enumeration codes into `params`.
     fn decode_codes(&mut self) {
         let (c, p) = (&self.codes, &mut self.params);
-        p.law = if c.law == Law::StSmc as i32 { Law::StSmc } else { Law::LrSmc };
+        p.law = if c.law == Law::StSmc as i32 {
+            Law::StSmc
+        } else {
+            Law::LrSmc
+        };
         p.derivative_form = if c.derivative_form == DerivativeForm::Printed as i32 {
             DerivativeForm::Printed
         } else {
@@ -138,7 +165,11 @@ impl Model for AltitudeController {
         description: "Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline",
         author: "Hoverload",
         version: env!("CARGO_PKG_VERSION"),
-        default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 10.0, step_size: 0.001 },
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 10.0,
+            step_size: 0.001,
+        },
     };
 
     fn variables() -> &'static [Variable<Self>] {
@@ -154,10 +185,16 @@ impl Model for AltitudeController {
         let r = &self.params;
         let mut problems = Vec::new();
         if r.thrust_min > r.thrust_max {
-            problems.push(format!("thrust_min = {} > thrust_max = {}", r.thrust_min, r.thrust_max));
+            problems.push(format!(
+                "thrust_min = {} > thrust_max = {}",
+                r.thrust_min, r.thrust_max
+            ));
         }
         if r.m_hat_min > r.m_hat_max {
-            problems.push(format!("m_hat_min = {} > m_hat_max = {}", r.m_hat_min, r.m_hat_max));
+            problems.push(format!(
+                "m_hat_min = {} > m_hat_max = {}",
+                r.m_hat_min, r.m_hat_max
+            ));
         }
         if !initialized
             && self.codes.law == Law::LrSmc as i32
@@ -168,11 +205,19 @@ impl Model for AltitudeController {
                 self.m_hat_start, r.m_hat_min, r.m_hat_max
             ));
         }
-        if problems.is_empty() { Ok(()) } else { Err(problems.join("; ")) }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems.join("; "))
+        }
     }
 
     fn initialize(&mut self, _time: f64, ctx: &mut StepContext<'_>) {
-        self.states = States { m_hat: self.m_hat_start, d_hat: self.d_hat_start, st_integral: 0.0 };
+        self.states = States {
+            m_hat: self.m_hat_start,
+            d_hat: self.d_hat_start,
+            st_integral: 0.0,
+        };
         self.sample_and_hold(ctx);
     }
 

@@ -1,0 +1,124 @@
+//! Writes `documentation/index.html`: the model's hand-written prose (`fmu-build/docs/<id>.html`)
+//! followed by tables generated from the variable table, so the variable list cannot go stale.
+
+use crate::description::real;
+use hoverload::fmi2::Model;
+use hoverload::fmi2::variables::{Causality, Kind};
+
+fn esc(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn start_text<M>(kind: &Kind<M>) -> String {
+    match kind {
+        Kind::Real { start, .. } => real(*start),
+        Kind::Integer { start, .. } => start.to_string(),
+        Kind::Enumeration {
+            declared_type,
+            start,
+            ..
+        } => {
+            format!(
+                "{} ({start})",
+                declared_type.item_name(*start).unwrap_or("?")
+            )
+        }
+        Kind::Boolean { start, .. } => start.to_string(),
+        Kind::String { start, .. } => format!("\"{start}\""),
+    }
+}
+
+fn range_text<M>(kind: &Kind<M>) -> String {
+    match kind {
+        Kind::Real { min, max, .. } if min.is_finite() || max.is_finite() => {
+            let lo = if min.is_finite() {
+                real(*min)
+            } else {
+                "-∞".into()
+            };
+            let hi = if max.is_finite() {
+                real(*max)
+            } else {
+                "∞".into()
+            };
+            format!("[{lo}, {hi}]")
+        }
+        Kind::Integer { min, max, .. } => format!("[{min}, {max}]"),
+        Kind::Enumeration { declared_type, .. } => declared_type
+            .items
+            .iter()
+            .map(|(n, v, _)| format!("{n}={v}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        _ => String::new(),
+    }
+}
+
+fn unit_text<M>(kind: &Kind<M>) -> &'static str {
+    match kind {
+        Kind::Real { unit, .. } => unit,
+        _ => "",
+    }
+}
+
+/// The full page for model `M` with its prose fragment.
+pub fn index_html<M: Model>(prose: &str) -> String {
+    let info = M::INFO;
+    let mut h = String::new();
+    h.push_str(&format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{id} — FMI 2.0 Co-Simulation FMU</title>\n<style>\nbody {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.45; padding: 0 1em; }}\ntable {{ border-collapse: collapse; margin: 1em 0; }}\nth, td {{ border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }}\nth {{ background: #eee; }}\ncode, pre {{ background: #f4f4f4; }}\npre {{ padding: 0.5em; overflow-x: auto; }}\n</style>\n</head>\n<body>\n<h1>{id}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>, version {ver}. Default experiment: {start} s to {stop} s, step {step} s.</p>\n",
+        id = esc(info.model_identifier),
+        desc = esc(info.description),
+        guid = esc(info.guid),
+        ver = esc(info.version),
+        start = real(info.default_experiment.start_time),
+        stop = real(info.default_experiment.stop_time),
+        step = real(info.default_experiment.step_size),
+    ));
+    h.push_str(prose);
+    for (title, causality) in [
+        ("Inputs", Causality::Input),
+        ("Outputs", Causality::Output),
+        ("Parameters", Causality::Parameter),
+    ] {
+        let rows: Vec<_> = M::variables()
+            .iter()
+            .filter(|v| v.causality == causality)
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        h.push_str(&format!(
+            "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range / items</th><th>meaning</th></tr>\n"
+        ));
+        for v in rows {
+            let ty = match &v.kind {
+                Kind::Enumeration { declared_type, .. } => declared_type.name,
+                k => k.base_type().name(),
+            };
+            let start = if matches!(causality, Causality::Output) {
+                String::new()
+            } else {
+                start_text(&v.kind)
+            };
+            h.push_str(&format!(
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                esc(v.name),
+                v.vr,
+                esc(ty),
+                v.variability.name(),
+                esc(unit_text(&v.kind)),
+                esc(&start),
+                esc(&range_text(&v.kind)),
+                esc(v.description)
+            ));
+        }
+        h.push_str("</table>\n");
+    }
+    h.push_str("<h2>Robustness</h2>\n<p>Every function checks the instance pointer, the state machine of the standard and its arguments; a refused call returns <code>fmi2Error</code> (or <code>fmi2Discard</code> for a refused value, whose previous value is kept) and logs why, naming the function. Non-finite Real values, values outside a variable's range and enumeration codes that are no item are refused. FMU states are copies of the model (in memory) or a versioned, checksummed byte format (serialized); foreign, truncated or corrupted bytes are refused. A panic inside the FMU is caught at the C boundary and answered with <code>fmi2Fatal</code>.</p>\n");
+    h.push_str("</body>\n</html>\n");
+    h
+}

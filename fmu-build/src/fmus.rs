@@ -1,0 +1,27 @@
+//! The FMUs this workspace ships: which model, which cargo package builds its binary, and its
+//! documentation prose. Adding a model means adding a row here.
+
+use crate::{description, docs};
+use hoverload::fmi2::Model;
+use hoverload::models::controller::AltitudeController;
+
+pub struct FmuSpec {
+    /// modelIdentifier: archive name, binary name, committed XML name.
+    pub id: &'static str,
+    /// The cargo package whose cdylib is the binary.
+    pub package: &'static str,
+    pub model_description: fn() -> String,
+    pub index_html: fn() -> String,
+}
+
+/// Every shipped FMU.
+pub fn all() -> Vec<FmuSpec> {
+    vec![FmuSpec {
+        id: AltitudeController::INFO.model_identifier,
+        package: "altitude-controller-fmu",
+        model_description: description::model_description::<AltitudeController>,
+        index_html: || {
+            docs::index_html::<AltitudeController>(include_str!("../docs/AltitudeController.html"))
+        },
+    }]
+}
