@@ -33,7 +33,24 @@ pub fn committed_description_path(root: &Path, id: &str) -> PathBuf {
     root.join("modelDescription").join(format!("{id}.xml"))
 }
 
-/// Rewrite `modelDescription/<id>.xml` from the variable tables.
+/// The README with every generated variable table brought up to date.
+pub fn readme_with_tables(root: &Path) -> Result<String, String> {
+    let path = root.join("README.md");
+    let mut readme =
+        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    for f in fmus::all() {
+        readme =
+            crate::docs::splice_readme(&readme, f.id, &(f.markdown_table)()).ok_or_else(|| {
+                format!(
+                    "README.md has no <!-- variables:{}:begin/end --> block",
+                    f.id
+                )
+            })?;
+    }
+    Ok(readme)
+}
+
+/// Rewrite `modelDescription/<id>.xml` and the README's variable tables from the variable tables.
 pub fn describe(root: &Path) -> Result<(), String> {
     for f in fmus::all() {
         let path = committed_description_path(root, f.id);
@@ -41,6 +58,9 @@ pub fn describe(root: &Path) -> Result<(), String> {
             .map_err(|e| format!("{}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
+    let readme = readme_with_tables(root)?;
+    std::fs::write(root.join("README.md"), readme).map_err(|e| format!("README.md: {e}"))?;
+    println!("updated the variable tables in README.md");
     Ok(())
 }
 

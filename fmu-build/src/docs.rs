@@ -122,3 +122,41 @@ pub fn index_html<M: Model>(prose: &str) -> String {
     h.push_str("</body>\n</html>\n");
     h
 }
+
+/// The variable table as Markdown, for the README block between
+/// `<!-- variables:<id>:begin -->` and `<!-- variables:<id>:end -->`.
+pub fn markdown_table<M: Model>() -> String {
+    let mut t = String::from(
+        "| name | causality | type | unit | start | meaning |\n|---|---|---|---|---|---|\n",
+    );
+    for v in M::variables() {
+        let ty = match &v.kind {
+            Kind::Enumeration { declared_type, .. } => declared_type.name,
+            k => k.base_type().name(),
+        };
+        let start = if v.causality == Causality::Output {
+            String::new()
+        } else {
+            start_text(&v.kind)
+        };
+        t.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} | {} |\n",
+            v.name,
+            v.causality.name(),
+            ty,
+            unit_text(&v.kind),
+            start,
+            v.description.replace('|', "\\|")
+        ));
+    }
+    t
+}
+
+/// Replace the generated block of model `id` in `readme`; `None` if the markers are missing.
+pub fn splice_readme(readme: &str, id: &str, table: &str) -> Option<String> {
+    let begin = format!("<!-- variables:{id}:begin -->\n");
+    let end = format!("<!-- variables:{id}:end -->");
+    let b = readme.find(&begin)? + begin.len();
+    let e = readme[b..].find(&end)? + b;
+    Some(format!("{}{}{}", &readme[..b], table, &readme[e..]))
+}

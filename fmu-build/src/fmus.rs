@@ -12,6 +12,8 @@ pub struct FmuSpec {
     pub package: &'static str,
     pub model_description: fn() -> String,
     pub index_html: fn() -> String,
+    /// The README's generated variable table.
+    pub markdown_table: fn() -> String,
 }
 
 /// Every shipped FMU.
@@ -23,5 +25,6 @@ pub fn all() -> Vec<FmuSpec> {
         index_html: || {
             docs::index_html::<AltitudeController>(include_str!("../docs/AltitudeController.html"))
         },
+        markdown_table: docs::markdown_table::<AltitudeController>,
     }]
 }

@@ -212,3 +212,14 @@ fn controller_description_has_the_spec_interface() {
             && !xml.contains("<ModelVariables/>")
     );
 }
+
+#[test]
+fn readme_variable_tables_match_the_variable_tables() {
+    let root = commands::root();
+    let committed = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let generated = commands::readme_with_tables(&root).unwrap();
+    assert!(
+        committed == generated,
+        "README.md variable tables are stale: run `cargo fmu describe`"
+    );
+}
