@@ -23,17 +23,35 @@ def controller_fmu_path() -> Path:
     return Path(override) if override else DEFAULT_CONTROLLER_FMU
 
 
+def _missing_fmu_message(path: Path) -> str:
+    return (
+        f"controller FMU not found at {path}: run `cargo fmu build` first "
+        "(it writes target/fmu/AltitudeController.fmu)"
+    )
+
+
 @pytest.fixture(scope="session")
 def controller_fmu() -> Path:
-    """Path of the AltitudeController FMU; fails (does not skip) when it has not been built."""
+    """Path of the AltitudeController FMU.
+
+    A test that uses it fails (in its call phase, so it is reported as FAILED, never skipped) when
+    the FMU has not been built: see :func:`pytest_runtest_call`.
+    """
+    return controller_fmu_path()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_call(item: pytest.Item) -> None:
+    """Fail every test that needs the controller FMU when it is missing."""
+    if "controller_fmu" in getattr(item, "fixturenames", ()):
+        path = controller_fmu_path()
+        if not path.is_file():
+            pytest.fail(_missing_fmu_message(path), pytrace=False)
+
+
+def pytest_report_header(config: pytest.Config) -> str:
     path = controller_fmu_path()
-    if not path.is_file():
-        pytest.fail(
-            f"controller FMU not found at {path}: run `cargo fmu build` first "
-            "(it writes target/fmu/AltitudeController.fmu)",
-            pytrace=False,
-        )
-    return path
+    return f"controller FMU: {path} ({'present' if path.is_file() else 'MISSING: run `cargo fmu build`'})"
 
 
 @pytest.fixture(scope="session")

@@ -135,7 +135,7 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
         for name, value in params.items():
             set_parameter(fmu, variables, name, value)
         first = (plant.z, plant.vz, case.z_ref, 0.0, 0.0, 0.0, 0.0)
-        in_val[:] = first
+        in_val[:] = list(first)
         fmu.fmi2SetReal(c, in_vr, 7, in_val)
         fmu.exitInitializationMode()
         fmu.fmi2GetReal(c, out_vr, 5, out_val)
@@ -229,11 +229,14 @@ def test_full_scenario_10ms(controller_fmu: Path, case: Case, law: int) -> None:
 # ---------------------------------------------------------------- variants
 STEP_05 = Case("S1p-like", 2.0, 0.0, 0.5)
 HOVER_LOAD = Case("hover+load", 3.0, 5.0, 5.0, ((0.5, 1.0),))
+# Hover released 0.2 m above the setpoint, +1 kg at 1 s: |e| is large enough for the printed and
+# the exact derivative term to differ clearly (at exact hover e = 0 and both are 0).
+HOVER_HIGH = Case("hover-0.2m-high+load", 3.0, 5.2, 5.0, ((1.0, 1.0),))
 
 
 VARIANTS = [
     pytest.param(STEP_05, {"adaptation": 2}, {"adaptation": 1}, id="always-S1p"),
-    pytest.param(HOVER_LOAD, {"derivative_form": 2}, {"derivative_form": 1}, id="printed-hover"),
+    pytest.param(HOVER_HIGH, {"derivative_form": 2}, {"derivative_form": 1}, id="printed-hover"),
     pytest.param(HOVER_LOAD, {"p": 3.0, "q": 1.0}, {"p": 1.0, "q": 3.0}, id="r1/3-hover"),
     pytest.param(STEP_05, {"p": 3.0, "q": 1.0}, {"p": 1.0, "q": 3.0}, id="r1/3-step"),
     pytest.param(HOVER_LOAD, {"adaptation": 3}, {"adaptation": 1}, id="off-hover"),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import zipfile
 from pathlib import Path
 from typing import Sequence
 
@@ -44,7 +45,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
         try:
             run_demo(fmu, args.out, step=args.step, progress=print)
-        except (OSError, ValueError, RuntimeError) as exc:
+        except (OSError, ValueError, RuntimeError, zipfile.BadZipFile) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 1
         return 0

@@ -21,10 +21,34 @@ from . import metrics
 from .master import run_closed_loop, write_csv
 from .scenarios import LAWS, S1A, S2, Scenario
 
-__all__ = ["RunResult", "DEMO_SCENARIOS", "run_demo", "plot_scenario", "render_report"]
+__all__ = ["EventMetrics", "RunMetrics", "RunResult", "compute_metrics", "DEMO_SCENARIOS", "run_demo", "plot_scenario", "render_report"]
 
 DEMO_SCENARIOS: tuple[Scenario, ...] = (S1A, S2)
 """The scenarios the demo flies."""
+
+
+@dataclass
+class EventMetrics:
+    """Metrics after one payload event (SPEC section 5)."""
+
+    time: float
+    delta_m: float
+    recovery_1mm: float | None
+    recovery_01mm: float | None
+    peak_e: float
+    peak_ed: float
+    m_hat_conv: float | None
+
+
+@dataclass
+class RunMetrics:
+    """SPEC section 5 metrics of one run."""
+
+    ts_2pct: float | None = None
+    ts_1mm: float | None = None
+    events: list[EventMetrics] = field(default_factory=list)
+    ripple: list[tuple[tuple[float, float], metrics.Ripple]] = field(default_factory=list)
+    saturated_fraction: float = 0.0
 
 
 @dataclass
@@ -37,7 +61,7 @@ class RunResult:
     record: np.ndarray
     wall_time: float
     csv_path: Path | None = None
-    metrics: dict[str, object] = field(default_factory=dict)
+    metrics: RunMetrics = field(default_factory=RunMetrics)
 
 
 def _fmt(value: object, unit: str = "", digits: int = 3) -> str:
@@ -50,36 +74,38 @@ def _fmt(value: object, unit: str = "", digits: int = 3) -> str:
     return f"{value}{unit}"
 
 
-def compute_metrics(run: RunResult) -> dict[str, object]:
-    """SPEC section 5 metrics for one run (keys are the report's column names)."""
+def compute_metrics(run: RunResult) -> RunMetrics:
+    """SPEC section 5 metrics for one run."""
     rec = run.record
     t = rec["time"]
     e = rec["e"]
     ed = rec["vz"] - rec["vz_ref"]
     sc = run.scenario
-    out: dict[str, object] = {}
+    out = RunMetrics()
     windows = sc.windows()
     if sc.load_events():
-        for i, (te, dm) in enumerate(sc.load_events(), start=1):
+        for te, dm in sc.load_events():
             end = next((w_end for w_start, w_end in windows if abs(w_start - te) < 1e-9), sc.duration)
             peak_end = min(te + 20.0, end)
-            out[f"event{i}"] = {
-                "time": te,
-                "delta_m": dm,
-                "recovery_1mm": metrics.settling_time(t, e, 1e-3, te, end),
-                "recovery_0.1mm": metrics.settling_time(t, e, 1e-4, te, end),
-                "peak_e": metrics.peak_abs(t, e, te, peak_end),
-                "peak_ed": metrics.peak_abs(t, ed, te, peak_end),
-                "m_hat_conv": metrics.m_hat_convergence_time(t, rec["m_hat"], rec["mass"], dm, te, end),
-            }
+            out.events.append(
+                EventMetrics(
+                    time=te,
+                    delta_m=dm,
+                    recovery_1mm=metrics.settling_time(t, e, 1e-3, te, end),
+                    recovery_01mm=metrics.settling_time(t, e, 1e-4, te, end),
+                    peak_e=metrics.peak_abs(t, e, te, peak_end),
+                    peak_ed=metrics.peak_abs(t, ed, te, peak_end),
+                    m_hat_conv=metrics.m_hat_convergence_time(t, rec["m_hat"], rec["mass"], dm, te, end),
+                )
+            )
     else:
         z0 = float(sc.plant.get("z_start", 0.0))
         step_size = abs(sc.z_ref_steps[0][1] - z0)
         end = windows[0][1]
-        out["ts_2pct"] = metrics.settling_time(t, e, 0.02 * step_size, 0.0, end)
-        out["ts_1mm"] = metrics.settling_time(t, e, 1e-3, 0.0, end)
-    out["ripple"] = [(w, metrics.ripple(t, rec["thrust"], w[0], w[1])) for w in windows]
-    out["saturated_fraction"] = float(np.mean(rec["saturated"]))
+        out.ts_2pct = metrics.settling_time(t, e, 0.02 * step_size, 0.0, end)
+        out.ts_1mm = metrics.settling_time(t, e, 1e-3, 0.0, end)
+    out.ripple = [(w, metrics.ripple(t, rec["thrust"], w[0], w[1])) for w in windows]
+    out.saturated_fraction = float(np.mean(rec["saturated"]))
     return out
 
 
@@ -103,10 +129,10 @@ def render_report(runs: Sequence[RunResult], fmu_path: str) -> str:
         ]
         for r in step_runs:
             m = r.metrics
-            (w, rip) = m["ripple"][-1]  # type: ignore[index]
+            _, rip = m.ripple[-1]
             lines.append(
-                f"| {r.scenario.id} | {r.law} | {r.step * 1e3:g} ms | {_fmt(m['ts_2pct'], ' s')} "
-                f"| {_fmt(m['ts_1mm'], ' s')} | {rip.peak_to_peak * 100:.3g} % | {rip.std * 100:.3g} % "
+                f"| {r.scenario.id} | {r.law} | {r.step * 1e3:g} ms | {_fmt(m.ts_2pct, ' s')} "
+                f"| {_fmt(m.ts_1mm, ' s')} | {rip.peak_to_peak * 100:.3g} % | {rip.std * 100:.3g} % "
                 f"| {r.wall_time:.1f} s |"
             )
         lines.append("")
@@ -119,14 +145,12 @@ def render_report(runs: Sequence[RunResult], fmu_path: str) -> str:
             "|---|---|---|---|---|---|---|---|---|",
         ]
         for r in load_runs:
-            for key in sorted(k for k in r.metrics if k.startswith("event")):
-                ev = r.metrics[key]
-                assert isinstance(ev, dict)
+            for ev in r.metrics.events:
                 lines.append(
                     f"| {r.scenario.id} | {r.law} | {r.step * 1e3:g} ms "
-                    f"| {ev['delta_m']:+g} kg at {ev['time']:g} s | {_fmt(ev['recovery_1mm'], ' s')} "
-                    f"| {_fmt(ev['recovery_0.1mm'], ' s')} | {_fmt(ev['peak_e'], ' m')} "
-                    f"| {_fmt(ev['peak_ed'], ' m/s')} | {_fmt(ev['m_hat_conv'], ' s')} |"
+                    f"| {ev.delta_m:+g} kg at {ev.time:g} s | {_fmt(ev.recovery_1mm, ' s')} "
+                    f"| {_fmt(ev.recovery_01mm, ' s')} | {_fmt(ev.peak_e, ' m')} "
+                    f"| {_fmt(ev.peak_ed, ' m/s')} | {_fmt(ev.m_hat_conv, ' s')} |"
                 )
         lines.append("")
     lines += [
@@ -136,7 +160,7 @@ def render_report(runs: Sequence[RunResult], fmu_path: str) -> str:
         "|---|---|---|---|---|---|",
     ]
     for r in runs:
-        for (w0, w1), rip in r.metrics["ripple"]:  # type: ignore[union-attr]
+        for (w0, w1), rip in r.metrics.ripple:
             lines.append(
                 f"| {r.scenario.id} | {r.law} | {w0:g}-{w1:g} s | {rip.mean:.4g} N "
                 f"| {rip.peak_to_peak * 100:.3g} % | {rip.std * 100:.3g} % |"

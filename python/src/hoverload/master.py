@@ -230,12 +230,12 @@ class ControllerFMU:
         var = self.variables[name]
         vr = [var.valueReference]
         if var.type == "Real":
-            return fmu.getReal(vr)[0]
+            return float(fmu.getReal(vr)[0])
         if var.type in ("Integer", "Enumeration"):
-            return fmu.getInteger(vr)[0]
+            return int(fmu.getInteger(vr)[0])
         if var.type == "Boolean":
             return bool(fmu.getBoolean(vr)[0])
-        return fmu.getString(vr)[0].decode()
+        return str(fmu.getString(vr)[0].decode())
 
     def close(self) -> None:
         """Terminate (if initialized), free the instance and remove the extracted files."""
@@ -332,7 +332,7 @@ def run_closed_loop(
             do_step(tc, step)
             thrust, m_hat, d_hat, s, e, sat = outputs()
             buf[k] = (tc, z, vz, z_ref, 0.0, thrust, m_hat, d_hat, s, e, sat, mass(tc))
-            advance(tc, tc + step, thrust)
+            advance(tc, (k + 1) * step, thrust)
 
     record = np.empty(n, dtype=RECORD_DTYPE)
     for j, name in enumerate(RECORD_DTYPE.names or ()):
