@@ -195,7 +195,7 @@ impl<M: Model> Instance<M> {
             );
         }
         if let Some(stop) = stop {
-            if !(stop >= start) {
+            if stop.is_nan() || stop < start {
                 return self.fail(
                     Func::SetupExperiment,
                     Status::Error,

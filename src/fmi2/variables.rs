@@ -220,7 +220,7 @@ pub fn check_table<M>(table: &[Variable<M>]) -> Vec<String> {
                 unit,
                 ..
             } => {
-                if !(min <= start && start <= max) || !start.is_finite() {
+                if !(min <= start && start <= max && start.is_finite()) {
                     problems.push(format!(
                         "{}: start {} outside [{}, {}]",
                         v.name, start, min, max

@@ -152,6 +152,17 @@ pub struct Sample {
     pub tilt_floored: bool,
 }
 
+/// Magnitude beyond which intermediate quantities are held (f64 overflows near 1.8e308). Any two
+/// held quantities multiply to a finite number, so no `inf - inf` or `inf * 0` can arise and every
+/// output stays finite for any finite input. Far above anything physical: where no quantity
+/// exceeds it, the laws are evaluated exactly as written.
+pub const BIG: f64 = 1e150;
+
+/// `x` held to [-BIG, BIG] (NaN cannot reach here: every operand is finite and held).
+pub fn held(x: f64) -> f64 {
+    x.clamp(-BIG, BIG)
+}
+
 /// Sign-preserving real power sign(x)*|x|^r.
 pub fn signed_pow(x: f64, r: f64) -> f64 {
     if x == 0.0 {
@@ -180,7 +191,8 @@ pub fn sign0(x: f64) -> f64 {
 /// Tilt compensation and limits: returns (thrust, saturated, tilt_floored).
 fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, bool, bool) {
     let tilt_raw = inp.phi.cos() * inp.theta.cos();
-    let floored = !(tilt_raw >= p.cos_tilt_min);
+    // NaN tilt (non-finite angles cannot get in, but be total) also takes the floor.
+    let floored = tilt_raw.is_nan() || tilt_raw < p.cos_tilt_min;
     let tilt = if floored { p.cos_tilt_min } else { tilt_raw };
     let raw = force / tilt;
     // max/min rather than clamp: never panics, and a NaN command becomes thrust_min.
@@ -261,11 +273,11 @@ pub fn advance(st: &mut States, smp: &Sample, p: &Params, h: f64) {
                 Adaptation::Off => false,
             };
             if adapt {
-                st.d_hat += h * p.gamma1 * smp.s;
-                st.m_hat += h * (-p.gamma2 * smp.s * smp.u1z);
+                st.d_hat = held(st.d_hat + held(h * p.gamma1 * smp.s));
+                st.m_hat = held(st.m_hat + held(-h * held(p.gamma2 * smp.s) * smp.u1z));
             }
             st.m_hat = st.m_hat.max(p.m_hat_min).min(p.m_hat_max);
         }
-        Law::StSmc => st.st_integral += h * sign0(smp.s),
+        Law::StSmc => st.st_integral = held(st.st_integral + h * sign0(smp.s)),
     }
 }
