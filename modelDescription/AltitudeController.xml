@@ -188,12 +188,12 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="8" dependencies="1 2 3 4 5 6 7"/>
+      <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies=""/>
       <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies="1 2 3 4"/>
-      <Unknown index="12" dependencies="1 3"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7"/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8" dependencies="1 2 3 4 5 6 7"/>

@@ -160,7 +160,12 @@ fn index_of<M: Model>(name: &str) -> usize {
         + 1
 }
 
-fn unknowns<M: Model>(x: &mut Xml, element: &str) {
+/// `<Outputs>` and `<InitialUnknowns>`. In the layer, outputs change only in `fmi2DoStep` (and
+/// follow the inputs in initialization mode), so after initialization no output depends directly
+/// on an input set after the step: `<Outputs>` lists `dependencies=""` (no direct feedthrough, no
+/// algebraic loop for a master), while `<InitialUnknowns>` lists the inputs each output is computed
+/// from during initialization (`depends_on`).
+fn unknowns<M: Model>(x: &mut Xml, element: &str, with_dependencies: bool) {
     let outputs: Vec<&Variable<M>> = M::variables()
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -170,7 +175,11 @@ fn unknowns<M: Model>(x: &mut Xml, element: &str) {
     }
     x.open(element, &[]);
     for v in outputs {
-        let mut deps: Vec<usize> = v.depends_on.iter().map(|d| index_of::<M>(d)).collect();
+        let mut deps: Vec<usize> = if with_dependencies {
+            v.depends_on.iter().map(|d| index_of::<M>(d)).collect()
+        } else {
+            Vec::new()
+        };
         deps.sort_unstable();
         let deps: Vec<String> = deps.iter().map(|d| d.to_string()).collect();
         x.empty(
@@ -301,8 +310,8 @@ pub fn model_description<M: Model>() -> String {
     }
     x.close("ModelVariables");
     x.open("ModelStructure", &[]);
-    unknowns::<M>(&mut x, "Outputs");
-    unknowns::<M>(&mut x, "InitialUnknowns");
+    unknowns::<M>(&mut x, "Outputs", false);
+    unknowns::<M>(&mut x, "InitialUnknowns", true);
     x.close("ModelStructure");
     x.close("fmiModelDescription");
     let mut out = String::from_utf8(x.w.into_inner().into_inner()).expect("UTF-8");

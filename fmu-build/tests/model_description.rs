@@ -194,17 +194,27 @@ fn controller_description_has_the_spec_interface() {
     }
     assert_eq!(outputs, [8, 9, 10, 11, 12, 13]);
     assert_eq!(initial, [8, 9, 10, 11, 12, 13]);
-    // thrust depends on all seven inputs; e on z and z_ref only; m_hat on none.
-    let deps = |idx: &str| -> String {
-        els.iter()
+    // In initialization mode thrust depends on all seven inputs, e on z and z_ref only, m_hat on
+    // none; after it (Outputs) nothing depends directly on an input (sample and hold).
+    let deps = |section: &str, idx: &str| -> String {
+        let start = els.iter().position(|(n, _)| n == section).unwrap();
+        els[start..]
+            .iter()
             .find(|(n, a)| n == "Unknown" && attr(a, "index") == Some(idx))
             .and_then(|(_, a)| attr(a, "dependencies"))
             .unwrap()
             .to_owned()
     };
-    assert_eq!(deps("8"), "1 2 3 4 5 6 7");
-    assert_eq!(deps("12"), "1 3");
-    assert_eq!(deps("9"), "");
+    assert_eq!(deps("InitialUnknowns", "8"), "1 2 3 4 5 6 7");
+    assert_eq!(deps("InitialUnknowns", "12"), "1 3");
+    assert_eq!(deps("InitialUnknowns", "9"), "");
+    for idx in ["8", "9", "10", "11", "12", "13"] {
+        assert_eq!(
+            deps("Outputs", idx),
+            "",
+            "output {idx} has no direct feedthrough"
+        );
+    }
     // Never an empty container element.
     assert!(
         !xml.contains("<Outputs/>")

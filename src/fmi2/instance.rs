@@ -757,3 +757,7 @@ impl<M: Model> Instance<M> {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "instance_tests.rs"]
+mod tests;

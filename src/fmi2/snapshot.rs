@@ -226,8 +226,25 @@ pub fn decode<M: Model>(data: &[u8]) -> Result<Snapshot<M>, String> {
     };
     for v in M::variables() {
         match &v.kind {
-            Kind::Real { access, .. } => *access(&mut snap.model) = r.f64()?,
-            Kind::Integer { access, .. } => *access(&mut snap.model) = r.i32()?,
+            Kind::Real {
+                access, min, max, ..
+            } => {
+                let x = r.f64()?;
+                let settable = v.causality != crate::fmi2::Causality::Output;
+                if !x.is_finite() || (settable && (x < *min || x > *max)) {
+                    return Err(format!("{}: {x} is not a valid value", v.name));
+                }
+                *access(&mut snap.model) = x;
+            }
+            Kind::Integer {
+                access, min, max, ..
+            } => {
+                let x = r.i32()?;
+                if x < *min || x > *max {
+                    return Err(format!("{}: {x} outside [{min}, {max}]", v.name));
+                }
+                *access(&mut snap.model) = x;
+            }
             Kind::Enumeration {
                 access,
                 declared_type,

@@ -125,8 +125,9 @@ pub struct Variable<M> {
     pub variability: Variability,
     pub description: &'static str,
     pub kind: Kind<M>,
-    /// For outputs: the inputs this output depends on directly within one step
-    /// (`dependencies` in `<ModelStructure>`). Empty: depends on no input.
+    /// For outputs: the inputs this output is computed from in initialization mode
+    /// (`dependencies` of `<InitialUnknowns>`). After initialization outputs change only in
+    /// `fmi2DoStep`, so `<Outputs>` declares no direct feedthrough. Empty: depends on no input.
     pub depends_on: &'static [&'static str],
 }
 
