@@ -393,6 +393,7 @@ unsafe fn instantiate_checked<M: Model>(
     };
     let display_name = name.to_string_lossy().into_owned();
     let mut inst = Instance::<M>::new(display_name, Box::new(log.clone()), logging_on != 0);
+    inst.set_resource_location(resource);
     if let Some(note) = note_resource {
         inst.log(
             Status::Warning,

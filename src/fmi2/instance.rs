@@ -22,6 +22,7 @@ pub type CallResult<T = Status> = Result<T, Status>;
 /// An FMU instance of model `M`.
 pub struct Instance<M: Model> {
     name: String,
+    resource_location: Option<String>,
     sink: Box<dyn LogSink>,
     initial_filter: LogFilter,
     filter: LogFilter,
@@ -57,6 +58,7 @@ impl<M: Model> Instance<M> {
         let filter = LogFilter::new(logging_on);
         Instance {
             name,
+            resource_location: None,
             sink,
             initial_filter: filter,
             filter,
@@ -73,6 +75,13 @@ impl<M: Model> Instance<M> {
 
     pub fn name(&self) -> &str {
         &self.name
+    }
+    /// The `fmuResourceLocation` given to `fmi2Instantiate` (copied; the models need no resources).
+    pub fn resource_location(&self) -> Option<&str> {
+        self.resource_location.as_deref()
+    }
+    pub fn set_resource_location(&mut self, location: Option<String>) {
+        self.resource_location = location;
     }
     pub fn phase(&self) -> Phase {
         self.phase
