@@ -135,6 +135,11 @@ pub fn build(root: &Path, platforms: &[String]) -> Result<(), String> {
 /// Every test: Rust (unit, integration, description drift), lints, and the Python suite.
 pub fn test(root: &Path) -> Result<(), String> {
     build(root, &["linux64".into()])?;
+    // Test fixtures loaded through the C ABI by the integration tests (not shipped).
+    run(
+        cargo().current_dir(root).args(["build", "--release", "--quiet", "--package", "probe-fmu"]),
+        "cargo build --release -p probe-fmu",
+    )?;
     run(
         cargo().current_dir(root).args(["fmt", "--all", "--check"]),
         "cargo fmt --check",
