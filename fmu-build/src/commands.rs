@@ -137,7 +137,9 @@ pub fn test(root: &Path) -> Result<(), String> {
     build(root, &["linux64".into()])?;
     // Test fixtures loaded through the C ABI by the integration tests (not shipped).
     run(
-        cargo().current_dir(root).args(["build", "--release", "--quiet", "--package", "probe-fmu"]),
+        cargo()
+            .current_dir(root)
+            .args(["build", "--release", "--quiet", "--package", "probe-fmu"]),
         "cargo build --release -p probe-fmu",
     )?;
     run(
