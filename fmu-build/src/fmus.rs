@@ -4,6 +4,7 @@
 use crate::{description, docs};
 use hoverload::fmi2::Model;
 use hoverload::models::controller::AltitudeController;
+use hoverload::models::plant::QuadrotorPlant;
 
 pub struct FmuSpec {
     /// modelIdentifier: archive name, binary name, committed XML name.
@@ -18,13 +19,26 @@ pub struct FmuSpec {
 
 /// Every shipped FMU.
 pub fn all() -> Vec<FmuSpec> {
-    vec![FmuSpec {
-        id: AltitudeController::INFO.model_identifier,
-        package: "altitude-controller-fmu",
-        model_description: description::model_description::<AltitudeController>,
-        index_html: || {
-            docs::index_html::<AltitudeController>(include_str!("../docs/AltitudeController.html"))
+    vec![
+        FmuSpec {
+            id: AltitudeController::INFO.model_identifier,
+            package: "altitude-controller-fmu",
+            model_description: description::model_description::<AltitudeController>,
+            index_html: || {
+                docs::index_html::<AltitudeController>(include_str!(
+                    "../docs/AltitudeController.html"
+                ))
+            },
+            markdown_table: docs::markdown_table::<AltitudeController>,
         },
-        markdown_table: docs::markdown_table::<AltitudeController>,
-    }]
+        FmuSpec {
+            id: QuadrotorPlant::INFO.model_identifier,
+            package: "quadrotor-plant-fmu",
+            model_description: description::model_description::<QuadrotorPlant>,
+            index_html: || {
+                docs::index_html::<QuadrotorPlant>(include_str!("../docs/QuadrotorPlant.html"))
+            },
+            markdown_table: docs::markdown_table::<QuadrotorPlant>,
+        },
+    ]
 }

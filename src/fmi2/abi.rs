@@ -220,6 +220,17 @@ unsafe fn entry<M: Model>(
     }
 }
 
+/// No C array can span more bytes than this: `isize::MAX`, and on 64-bit targets 2^56, the
+/// largest user address space of any of them (x86-64 with 5-level paging). A length beyond it is
+/// refused before anything is read, whatever the element size: with the `isize::MAX` bound
+/// alone, a 4-byte array (value references, `fmi2Integer`) of `isize::MAX/8 + 1` elements
+/// passed, and the call read (and for the getters wrote) past the importer's array.
+const MAX_ARRAY_BYTES: u64 = if (isize::MAX as u64) < (1u64 << 56) {
+    isize::MAX as u64
+} else {
+    1u64 << 56
+};
+
 /// A slice from a C array; `n == 0` gives an empty slice whatever the pointer.
 ///
 /// SAFETY: if `ptr` is non-NULL and `n > 0`, it must point to `n` valid `T`.
@@ -233,7 +244,7 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], S
     if !(ptr as usize).is_multiple_of(std::mem::align_of::<T>()) {
         return Err(format!("{what} is not aligned"));
     }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+    if (n as u64).saturating_mul(std::mem::size_of::<T>().max(1) as u64) > MAX_ARRAY_BYTES {
         return Err(format!("nvr = {n} is larger than any array can be"));
     }
     // SAFETY: non-NULL, aligned, length representable; validity is the caller's contract.
@@ -826,12 +837,14 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                     format_args!("size {size} is smaller than the serialized state ({need} bytes; ask fmi2SerializedFMUstateSize)"),
                 );
             }
+            // The whole declared buffer is checked (NULL, impossible size such as usize::MAX)
+            // before a byte is written; only the state's bytes are written.
             let dst = arg(
                 &mut s.inst,
                 F,
-                slice_mut(out.cast::<u8>(), bytes.len(), "serializedState[]"),
+                slice_mut(out.cast::<u8>(), size, "serializedState[]"),
             )?;
-            dst.copy_from_slice(bytes);
+            dst[..bytes.len()].copy_from_slice(bytes);
             Ok(Status::Ok)
         })
     }

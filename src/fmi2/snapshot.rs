@@ -224,6 +224,15 @@ pub fn decode<M: Model>(data: &[u8]) -> Result<Snapshot<M>, String> {
         start_time: r.f64()?,
         model: M::default(),
     };
+    for (what, t) in [
+        ("time", snap.time),
+        ("last successful time", snap.last_successful_time),
+        ("start time", snap.start_time),
+    ] {
+        if !t.is_finite() {
+            return Err(format!("{what} {t} is not finite"));
+        }
+    }
     for v in M::variables() {
         match &v.kind {
             Kind::Real {

@@ -3,4 +3,5 @@
 #![forbid(unsafe_code)]
 
 pub mod controller;
+pub mod plant;
 pub mod probe;

@@ -11,6 +11,8 @@
     clippy::missing_safety_doc
 )]
 
+pub mod closed_loop;
+
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr;
 use std::sync::{Mutex, OnceLock};
@@ -188,6 +190,35 @@ pub type GetStringStatusFn =
 unsafe extern "C" {
     fn calloc(n: usize, size: usize) -> *mut c_void;
     fn free(p: *mut c_void);
+    fn snprintf(buf: *mut c_char, n: usize, format: *const c_char, ...) -> c_int;
+}
+
+/// Whether every `%` in `bytes` is part of a `%%` pair (printf prints such text verbatim,
+/// with each pair as one `%`, and reads no argument).
+pub fn percent_escaped(bytes: &[u8]) -> bool {
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            if bytes.get(i + 1) != Some(&b'%') {
+                return false;
+            }
+            i += 2;
+        } else {
+            i += 1;
+        }
+    }
+    true
+}
+
+/// `message` through a real printf: `snprintf(buf, n, message)` without arguments. Only called
+/// on escaped text (see [`percent_escaped`]).
+fn printf_render(message: *const c_char, len: usize) -> Vec<u8> {
+    let mut buf = vec![0u8; len + 1];
+    // SAFETY: `message` is a NUL-terminated string in which every `%` is doubled, so snprintf
+    // reads no variadic argument; it writes at most `buf.len()` bytes including the NUL.
+    let n = unsafe { snprintf(buf.as_mut_ptr().cast(), buf.len(), message) };
+    buf.truncate(usize::try_from(n).unwrap_or(0).min(len));
+    buf
 }
 
 unsafe extern "C" fn allocate_memory(n: usize, size: usize) -> *mut c_void {
@@ -206,7 +237,14 @@ pub struct LogEntry {
     pub instance: String,
     pub status: fmi2Status,
     pub category: String,
+    /// The message as text (invalid UTF-8 replaced: see `raw` for the bytes as sent).
     pub message: String,
+    /// The message bytes exactly as the FMU passed them (without the terminating NUL).
+    pub raw: Vec<u8>,
+    /// The message as a printf-style logger prints it: `snprintf(buf, n, message)` with no
+    /// arguments. `None` when the message holds a `%` that is not part of `%%`: such a message
+    /// would make a printf logger read arguments that were never passed, so it is not printed.
+    pub printed: Option<Vec<u8>>,
 }
 
 /// Where the logger of one instance records; reached through `componentEnvironment`.
@@ -264,11 +302,21 @@ unsafe extern "C" fn record_logger(
     category: fmi2String,
     message: fmi2String,
 ) {
+    let raw = if message.is_null() {
+        Vec::new()
+    } else {
+        // SAFETY: the FMU passes NUL-terminated strings.
+        unsafe { CStr::from_ptr(message) }.to_bytes().to_vec()
+    };
+    let printed =
+        (!message.is_null() && percent_escaped(&raw)).then(|| printf_render(message, raw.len()));
     let entry = LogEntry {
         instance: lossy(instance),
         status,
         category: lossy(category),
         message: lossy(message),
+        raw,
+        printed,
     };
     if env.is_null() {
         eprintln!("logger called with a NULL componentEnvironment: {entry:?}");
@@ -355,6 +403,10 @@ pub const CONTROLLER_LIB: &str = concat!(
     "/target/release/libAltitudeController.so"
 );
 pub const PROBE_LIB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/target/release/libProbe.so");
+pub const PLANT_LIB: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/target/release/libQuadrotorPlant.so"
+);
 
 impl Fmu {
     /// Load the library at `path` and resolve every function; panics with a clear message if
@@ -439,10 +491,30 @@ impl Fmu {
         edit: impl FnOnce(&mut fmi2CallbackFunctions),
         use_callbacks: bool,
     ) -> Instance {
+        self.instantiate_bytes(
+            name.map(str::as_bytes),
+            fmu_type,
+            guid.map(str::as_bytes),
+            resource.map(str::as_bytes),
+            edit,
+            use_callbacks,
+        )
+    }
+
+    /// [`Fmu::instantiate_raw`] with the strings as raw bytes (not necessarily UTF-8; no NUL).
+    pub fn instantiate_bytes(
+        &'static self,
+        name: Option<&[u8]>,
+        fmu_type: fmi2Type,
+        guid: Option<&[u8]>,
+        resource: Option<&[u8]>,
+        edit: impl FnOnce(&mut fmi2CallbackFunctions),
+        use_callbacks: bool,
+    ) -> Instance {
         let recorder = Box::new(Recorder::default());
         let mut cb = callbacks(&recorder);
         edit(&mut cb);
-        let cs = |s: Option<&str>| s.map(|s| CString::new(s).expect("no NUL in test strings"));
+        let cs = |s: Option<&[u8]>| s.map(|s| CString::new(s).expect("no NUL in test strings"));
         let (name_c, guid_c, res_c) = (cs(name), cs(guid), cs(resource));
         let p = |c: &Option<CString>| c.as_ref().map_or(ptr::null(), |c| c.as_ptr());
         let cb_ptr: *const fmi2CallbackFunctions = if use_callbacks { &*cb } else { ptr::null() };
@@ -480,6 +552,7 @@ impl Fmu {
 
 static CONTROLLER: OnceLock<Fmu> = OnceLock::new();
 static PROBE: OnceLock<Fmu> = OnceLock::new();
+static PLANT: OnceLock<Fmu> = OnceLock::new();
 
 /// The AltitudeController library (loaded once, never unloaded).
 pub fn controller() -> &'static Fmu {
@@ -495,6 +568,12 @@ pub fn controller() -> &'static Fmu {
 /// The Probe library (loaded once, never unloaded).
 pub fn probe() -> &'static Fmu {
     PROBE.get_or_init(|| Fmu::load("Probe", PROBE_LIB, "probe-fmu"))
+}
+
+/// The QuadrotorPlant library (loaded once, never unloaded). A missing library is a failure
+/// with the build command in the message, never a skip.
+pub fn plant() -> &'static Fmu {
+    PLANT.get_or_init(|| Fmu::load("QuadrotorPlant", PLANT_LIB, "quadrotor-plant-fmu"))
 }
 
 // ----- one instance ------------------------------------------------------------------------------
@@ -606,6 +685,13 @@ impl Instance {
         // SAFETY: arrays of nvr elements.
         let st = unsafe { (self.fmu.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
         (st, v)
+    }
+
+    /// fmi2GetReal into a caller's buffer (no allocation: for long closed-loop runs).
+    pub fn get_real_into(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+        assert_eq!(vrs.len(), out.len());
+        // SAFETY: arrays of nvr elements.
+        unsafe { (self.fmu.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
     }
 
     /// fmi2GetReal that must succeed with fmi2OK.
@@ -735,6 +821,110 @@ impl Instance {
         // SAFETY: buffer of bytes.len() bytes; valid out pointer.
         unsafe {
             (self.fmu.fmi2DeSerializeFMUstate)(self.c, bytes.as_ptr().cast(), bytes.len(), state)
+        }
+    }
+}
+
+// ----- stderr capture ------------------------------------------------------------------------------
+
+unsafe extern "C" {
+    fn dup(fd: c_int) -> c_int;
+    fn dup2(old: c_int, new: c_int) -> c_int;
+    fn close(fd: c_int) -> c_int;
+}
+
+/// Serialises stderr captures within one test binary.
+static STDERR_LOCK: Mutex<()> = Mutex::new(());
+
+/// Puts file descriptor 2 back when dropped (also when the captured code panics).
+struct RestoreStderr(c_int);
+
+impl Drop for RestoreStderr {
+    fn drop(&mut self) {
+        // SAFETY: `self.0` is the duplicate of the original fd 2 made by `capture_stderr`.
+        unsafe {
+            dup2(self.0, 2);
+            close(self.0);
+        }
+    }
+}
+
+/// Runs `f` with file descriptor 2 redirected to a file and returns what was written to it.
+/// The FMU reports problems it cannot send to a logger (NULL component, no callbacks) on
+/// stderr with `eprintln!` of its own copy of std, which the test harness does not capture.
+pub fn capture_stderr<R>(f: impl FnOnce() -> R) -> (R, String) {
+    use std::io::Read;
+    use std::os::fd::AsRawFd;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let _lock = STDERR_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let path = std::env::temp_dir().join(format!(
+        "hoverload-stderr-{}-{}.txt",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let file = std::fs::File::create(&path).expect("create the stderr capture file");
+    // SAFETY: plain descriptor duplication; fd 2 is restored by the guard.
+    let saved = unsafe { dup(2) };
+    assert!(saved >= 0, "dup(2) failed");
+    // SAFETY: as above.
+    assert!(unsafe { dup2(file.as_raw_fd(), 2) } >= 0, "dup2 failed");
+    let guard = RestoreStderr(saved);
+    let r = f();
+    drop(guard);
+    let mut text = String::new();
+    std::fs::File::open(&path)
+        .and_then(|mut f| f.read_to_string(&mut text))
+        .expect("read the stderr capture file");
+    let _ = std::fs::remove_file(&path);
+    (r, text)
+}
+
+// ----- deterministic pseudo-random numbers ---------------------------------------------------------
+
+/// SplitMix64: a tiny seeded generator (the tests must not depend on a random crate's stream).
+#[derive(Debug, Clone)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1) with 53 random bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+    /// Uniform integer in 0..n (n > 0).
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next_u64() % n
+    }
+    /// Standard normal (Box-Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = 1.0 - self.uniform(); // (0, 1]
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// FNV-1a over 64-bit words: a fingerprint of a whole trajectory's bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fnv(pub u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    pub fn word(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
         }
     }
 }

@@ -161,3 +161,142 @@ def test_advance_must_start_at_the_plant_time() -> None:
     plant = QuadrotorPlant()
     with pytest.raises(ValueError):
         plant.advance(1.0, 1.001, 0.0)
+
+
+# ---------------------------------------------------------------- the full model
+def test_parameters_are_those_of_spec_section_3() -> None:
+    p = PlantParameters()
+    expected = {
+        "m_start": 2.0, "l": 0.2, "Ixx": 1.25, "Iyy": 1.25, "Izz": 2.5,
+        "kd_x": 0.010, "kd_y": 0.010, "kd_z": 0.010, "kd_phi": 0.012, "kd_theta": 0.012, "kd_psi": 0.012,
+        "g": 9.8, "z_start": 0.0, "vz_start": 0.0, "phi_start": 0.0, "theta_start": 0.0, "psi_start": 0.0,
+        "load_time_1": 0.0, "load_delta_1": 0.0, "load_time_2": 0.0, "load_delta_2": 0.0,
+        "load_time_3": 0.0, "load_delta_3": 0.0, "load_time_4": 0.0, "load_delta_4": 0.0,
+        "d_bias": 0.0, "d_amplitude": 0.0, "d_omega": 0.0, "d_phase": 0.0,
+        "thrust_max": 1e6, "motor_tau": 0.0, "ground": True, "internal_step": 1e-3,
+    }  # fmt: skip
+    assert vars(p) == expected
+
+
+def test_tilted_thrust_accelerates_along_the_body_axis() -> None:
+    # Constant attitude: acceleration T/m * (third column of eq. 1) - g e_z.
+    phi, theta, psi = 0.3, 0.2, 0.5
+    plant = QuadrotorPlant({"z_start": 10.0, "kd_x": 0.0, "kd_y": 0.0, "kd_z": 0.0, "ground": False,
+                            "phi_start": phi, "theta_start": theta, "psi_start": psi})  # fmt: skip
+    fly(plant, 40.0, 0.5, 2.5e-3)
+    a = 40.0 / 2.0
+    ax = a * (math.cos(phi) * math.sin(theta) * math.cos(psi) + math.sin(phi) * math.sin(psi))
+    ay = a * (math.cos(phi) * math.sin(theta) * math.sin(psi) - math.sin(phi) * math.cos(psi))
+    az = a * math.cos(phi) * math.cos(theta) - 9.8
+    assert plant.x == pytest.approx(ax * 0.125, abs=1e-9)
+    assert plant.y == pytest.approx(ay * 0.125, abs=1e-9)
+    assert plant.z == pytest.approx(10.0 + az * 0.125, abs=1e-9)
+    assert plant.outputs()["az"] == pytest.approx(az, abs=1e-12)
+    assert (plant.phi, plant.theta, plant.psi) == (phi, theta, psi)
+
+
+def test_constant_torque_with_and_without_drag() -> None:
+    # No drag: phi = tau/(2 I) t^2.  Drag: I w' = tau - kd w.
+    plant = QuadrotorPlant({"kd_phi": 0.0, "ground": False})
+    for k in range(2000):
+        plant.advance(k * 1e-3, (k + 1) * 1e-3, 0.0, tau_x=0.5)
+    assert plant.phi == pytest.approx(0.5 / (2 * 1.25) * 4.0, abs=1e-9)
+    assert plant.omega_x == pytest.approx(0.5 / 1.25 * 2.0, abs=1e-9)
+    assert plant.theta == 0.0 and plant.psi == 0.0
+    kd, inertia, tau, t = 2.0, 2.5, 0.8, 2.0
+    plant = QuadrotorPlant({"kd_psi": kd, "ground": False})
+    for k in range(800):
+        plant.advance(k * 2.5e-3, (k + 1) * 2.5e-3, 0.0, tau_z=tau)
+    e = 1.0 - math.exp(-kd * t / inertia)
+    assert plant.omega_z == pytest.approx(tau / kd * e, abs=1e-11)
+    assert plant.psi == pytest.approx(tau / kd * (t - inertia / kd * e), abs=1e-11)
+
+
+def test_motor_lag_is_a_first_order_step_response() -> None:
+    tau = 0.02
+    plant = QuadrotorPlant({"z_start": 50.0, "ground": False, "motor_tau": tau})
+    assert plant.thrust_actual == 0.0
+    for k in range(200):
+        plant.advance(k * 1e-3, (k + 1) * 1e-3, 30.0)
+        assert plant.thrust_actual / 30.0 == pytest.approx(1.0 - math.exp(-(k + 1) * 1e-3 / tau), abs=1e-6)
+    # It starts at the clamped initial command.
+    assert QuadrotorPlant({"motor_tau": tau, "thrust_max": 10.0}, thrust=30.0).thrust_actual == 10.0
+
+
+def test_fixed_attitude_path_is_the_general_path() -> None:
+    # The scalar fast path (no torque, no rate) must give the very same numbers as full RK4.
+    class General(QuadrotorPlant):
+        def _segment(self, a, dt, n, y, m):  # type: ignore[no-untyped-def]
+            return self._segment_general(a, dt, n, y, m)
+
+    params = {"z_start": 0.0, "phi_start": 0.05, "theta_start": -0.1, "psi_start": 1.0, "motor_tau": 0.03,
+              "d_amplitude": 2.0, "d_omega": 3.0, "load_time_1": 0.2345, "load_delta_1": 0.5}  # fmt: skip
+    fast, slow = QuadrotorPlant(params, thrust=10.0), General(params, thrust=10.0)
+    highest = 0.0
+    for k in range(600):  # rests, lifts off, lands again
+        thrust = 30.0 if 50 <= k < 200 else 12.0
+        for p in (fast, slow):
+            p.advance(k * 2.5e-3, (k + 1) * 2.5e-3, thrust)
+        assert fast.state() == slow.state(), k
+        assert fast.outputs() == slow.outputs(), k
+        highest = max(highest, fast.z)
+    assert highest > 0.2 and fast.z == 0.0 and fast.x != 0.0 and fast.y != 0.0
+
+
+def test_outputs_are_those_of_the_fmu() -> None:
+    plant = QuadrotorPlant({"z_start": 0.0, "d_bias": 0.5})
+    out = plant.outputs()
+    assert list(out) == ["x", "y", "z", "vx", "vy", "vz", "az", "phi", "theta", "psi",
+                         "omega_x", "omega_y", "omega_z", "mass", "d"]  # fmt: skip
+    assert out["az"] == 0.0 and out["mass"] == 2.0 and out["d"] == 0.5  # resting on the ground
+    plant.advance(0.0, 1e-3, 30.0, d_ext=0.25)
+    out = plant.outputs()
+    assert out["d"] == 0.75
+    assert out["az"] == pytest.approx((30.0 + 0.75 - 0.01 * plant.vz) / 2.0 - 9.8, abs=1e-12)
+
+
+def test_invalid_parameters_are_refused() -> None:
+    with pytest.raises(ValueError, match="z_start"):
+        QuadrotorPlant({"z_start": -0.1})
+    QuadrotorPlant({"z_start": -0.1, "ground": False})
+    with pytest.raises(ValueError, match="mass"):
+        QuadrotorPlant({"load_time_1": 3.0, "load_delta_1": -2.0, "load_time_2": 5.0, "load_delta_2": 1.0})
+    with pytest.raises(ValueError, match="mass"):  # a communication point can fall between them
+        QuadrotorPlant({"load_time_1": 1.0, "load_delta_1": -3.0, "load_time_2": 1.0 + 0.5e-9, "load_delta_2": 3.0})
+    QuadrotorPlant({"load_time_1": 1.0, "load_delta_1": -3.0, "load_time_2": 1.0, "load_delta_2": 3.0})
+
+
+def test_a_non_positive_mass_raises_and_keeps_the_state() -> None:
+    from hoverload.plant import PlantStepError
+
+    plant = QuadrotorPlant({"z_start": 5.0})
+    plant.parameters.load_delta_1 = -3.0  # behind the constructor's check
+    plant._pairs = plant.parameters.load_pairs()
+    plant._events = plant.parameters.events()
+    with pytest.raises(PlantStepError, match="mass"):
+        plant.advance(0.0, 1e-3, 0.0)
+    assert plant.t == 0.0 and plant.z == 5.0
+
+
+def test_a_step_needing_too_many_substeps_is_refused() -> None:
+    from hoverload.plant import MAX_SUBSTEPS, PlantStepError
+
+    plant = QuadrotorPlant({"z_start": 5.0})
+    for t1 in (1e300, 1e4 + 1e-3):
+        with pytest.raises(PlantStepError, match="shorter communication steps"):
+            plant.advance(0.0, t1, 19.6)
+        assert plant.t == 0.0 and plant.z == 5.0
+    assert MAX_SUBSTEPS == 10_000_000
+
+
+def test_a_non_finite_state_raises_naming_it() -> None:
+    # Torques of 1e300 N.m: the rates overflow, inf - inf gives NaN in vx (as in the FMU, whose
+    # message names the same state); math.sin of it must not surface as a ValueError.
+    from hoverload.plant import PlantStepError
+
+    plant = QuadrotorPlant({"ground": False})
+    with pytest.raises(PlantStepError, match="state vx became nan"):
+        plant.advance(0.0, 1e-3, 0.0, tau_x=1e300, tau_y=1e300, tau_z=1e300)
+    assert plant.t == 0.0 and plant.phi == 0.0
+    plant.advance(0.0, 1e-3, 0.0)  # still usable
+    assert plant.z < 0.0

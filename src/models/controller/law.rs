@@ -201,14 +201,18 @@ fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, bool, bool) {
 }
 
 /// The LR-SMC sample at the current inputs and estimates.
+///
+/// Every intermediate quantity is [`held`] (same operations in the same order, so the result is
+/// bit-identical wherever no quantity exceeds [`BIG`]): b^|e'| overflows already at
+/// |e'| > 646 m/s with b = 3, and a = inf times e = 0 made s and u_hat_1z NaN.
 pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
-    let e = inp.z - inp.z_ref;
-    let ed = inp.vz - inp.vz_ref;
+    let e = held(inp.z - inp.z_ref);
+    let ed = held(inp.vz - inp.vz_ref);
     let abs_ed = ed.abs();
-    let alpha = p.b.powf(abs_ed) - 1.0;
-    let a = p.a0 + alpha * abs_ed;
-    let r = p.q / p.p;
-    let s = ed + a * e + p.beta * signed_pow(e, r);
+    let alpha = held(p.b.powf(abs_ed) - 1.0);
+    let a = held(p.a0 + held(alpha * abs_ed));
+    let r = held(p.q / p.p);
+    let s = held(ed + held(a * e) + held(p.beta * held(signed_pow(e, r))));
     let d = match p.derivative_form {
         DerivativeForm::Exact => {
             let base = if r < 1.0 {
@@ -216,13 +220,13 @@ pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
             } else {
                 e.abs()
             };
-            p.beta * r * base.powf(r - 1.0) * ed
+            held(held(held(p.beta * r) * held(base.powf(r - 1.0))) * ed)
         }
-        DerivativeForm::Printed => p.beta * r * signed_pow(e, r) * ed,
+        DerivativeForm::Printed => held(held(held(p.beta * r) * held(signed_pow(e, r))) * ed),
     };
-    let reach = -p.k1 * s.abs().sqrt() * sat(s, p.delta) - p.k2 * s.asinh();
-    let u1z = inp.az_ref + p.g - a * ed - d + reach;
-    let u_put = st.m_hat * u1z - st.d_hat;
+    let reach = held(held(held(-p.k1 * s.abs().sqrt()) * sat(s, p.delta)) - held(p.k2 * s.asinh()));
+    let u1z = held(held(inp.az_ref) + p.g - held(a * ed) - d + reach);
+    let u_put = held(held(st.m_hat * u1z) - st.d_hat);
     let (thrust, saturated, tilt_floored) = to_thrust(u_put, inp, p);
     Sample {
         thrust,
@@ -235,15 +239,18 @@ pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
 }
 
 /// The super-twisting baseline sample (eq. 29) with the integral state I.
+/// Intermediate quantities are [`held`] as in [`lrsmc`].
 pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
-    let e = inp.z - inp.z_ref;
-    let ed = inp.vz - inp.vz_ref;
-    let s = ed + p.beta_st * e;
-    let acc = p.g + inp.az_ref
-        - p.beta_st * ed
-        - p.k3 * s.abs().sqrt() * sign0(s)
-        - p.k4 * st.st_integral;
-    let (thrust, saturated, tilt_floored) = to_thrust(p.m_nominal * acc, inp, p);
+    let e = held(inp.z - inp.z_ref);
+    let ed = held(inp.vz - inp.vz_ref);
+    let s = held(ed + held(p.beta_st * e));
+    let acc = held(
+        p.g + held(inp.az_ref)
+            - held(p.beta_st * ed)
+            - held(held(p.k3 * s.abs().sqrt()) * sign0(s))
+            - held(p.k4 * st.st_integral),
+    );
+    let (thrust, saturated, tilt_floored) = to_thrust(held(p.m_nominal * acc), inp, p);
     Sample {
         thrust,
         s,
@@ -273,8 +280,10 @@ pub fn advance(st: &mut States, smp: &Sample, p: &Params, h: f64) {
                 Adaptation::Off => false,
             };
             if adapt {
-                st.d_hat = held(st.d_hat + held(h * p.gamma1 * smp.s));
-                st.m_hat = held(st.m_hat + held(-h * held(p.gamma2 * smp.s) * smp.u1z));
+                // (h*gamma1) and (-h*gamma2*s) are held before the next product: with a huge h
+                // they overflowed and inf * 0 made the estimates NaN.
+                st.d_hat = held(st.d_hat + held(held(h * p.gamma1) * smp.s));
+                st.m_hat = held(st.m_hat + held(held(-h * held(p.gamma2 * smp.s)) * smp.u1z));
             }
             st.m_hat = st.m_hat.max(p.m_hat_min).min(p.m_hat_max);
         }

@@ -235,9 +235,16 @@ impl Model for AltitudeController {
     }
 
     fn read_hidden(&mut self, r: &mut StateReader<'_>) -> Result<(), String> {
-        self.states.m_hat = r.f64()?;
-        self.states.d_hat = r.f64()?;
-        self.states.st_integral = r.f64()?;
+        for (name, x) in [
+            ("m_hat", &mut self.states.m_hat),
+            ("d_hat", &mut self.states.d_hat),
+            ("st_integral", &mut self.states.st_integral),
+        ] {
+            *x = r.f64()?;
+            if !x.is_finite() {
+                return Err(format!("estimator state {name} = {x} is not finite"));
+            }
+        }
         self.tilt_warned = r.bool()?;
         Ok(())
     }

@@ -1,0 +1,423 @@
+//! The plant's equations as plain functions: state derivative (eq. 1 and eq. 2 of the paper with
+//! the drag of Table 1), the ground contact, one classical RK4 sub-step, the splitting of a
+//! communication step at payload events and into equal sub-steps, and the outputs.
+//!
+//! `python/src/hoverload/plant.py` is a transcription of this file: same equations, same
+//! operation order, same splitting, so the two agree to rounding. Change both together.
+#![forbid(unsafe_code)]
+
+use nalgebra::{Rotation3, Vector3};
+
+/// Number of states: position, velocity, Euler angles, Euler angle rates, actual thrust.
+pub const N: usize = 13;
+/// The state vector, indexed by the constants below.
+pub type State = [f64; N];
+
+pub const X: usize = 0;
+pub const Y: usize = 1;
+pub const Z: usize = 2;
+pub const VX: usize = 3;
+pub const VY: usize = 4;
+pub const VZ: usize = 5;
+pub const PHI: usize = 6;
+pub const THETA: usize = 7;
+pub const PSI: usize = 8;
+/// omega_x = phi', omega_y = theta', omega_z = psi' (Euler angle rates of eq. 2).
+pub const WX: usize = 9;
+pub const WY: usize = 10;
+pub const WZ: usize = 11;
+/// The thrust the rotors actually produce (a state only with `motor_tau > 0`).
+pub const THRUST: usize = 12;
+
+/// Names of the states in messages (the FMI output names where there is one).
+pub const STATE_NAMES: [&str; N] = [
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+    "actual thrust (motor lag state)",
+];
+
+/// Number of payload events.
+pub const EVENTS: usize = 4;
+
+/// Two instants closer than `TIME_TOL * max(1, |t|)` are the same instant: a payload event at
+/// 20.0 and a communication point computed as 20000*0.001 coincide.
+pub const TIME_TOL: f64 = 1e-9;
+
+/// The model's parameters (SPEC section 3, names as the FMI variables).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Mass at the start, before any payload event [kg].
+    pub m_start: f64,
+    /// Arm length [m]: documentation and torque mixing only; the inputs are torques.
+    pub l: f64,
+    /// Moments of inertia [kg.m2].
+    pub ixx: f64,
+    pub iyy: f64,
+    pub izz: f64,
+    /// Translational drag [N.s/m].
+    pub kd_x: f64,
+    pub kd_y: f64,
+    pub kd_z: f64,
+    /// Rotational drag [N.m.s] on the Euler angle rates.
+    pub kd_phi: f64,
+    pub kd_theta: f64,
+    pub kd_psi: f64,
+    /// Gravitational acceleration [m/s2].
+    pub g: f64,
+    /// Payload events: times [s] and mass changes [kg] (delta 0: no event).
+    pub load_time: [f64; EVENTS],
+    pub load_delta: [f64; EVENTS],
+    /// d(t) = d_bias + d_amplitude*sin(d_omega*t + d_phase) (+ the input d_ext).
+    pub d_bias: f64,
+    pub d_amplitude: f64,
+    pub d_omega: f64,
+    pub d_phase: f64,
+    /// Upper thrust limit [N] (the lower limit is 0).
+    pub thrust_max: f64,
+    /// Time constant of the first-order motor lag [s]; 0: no lag.
+    pub motor_tau: f64,
+    /// The vehicle rests on z = 0 and never falls through.
+    pub ground: bool,
+    /// Longest RK4 sub-step [s].
+    pub internal_step: f64,
+}
+
+impl Default for Params {
+    /// The SPEC section 3 defaults (Table 1 of the paper).
+    fn default() -> Self {
+        Params {
+            m_start: 2.0,
+            l: 0.2,
+            ixx: 1.25,
+            iyy: 1.25,
+            izz: 2.5,
+            kd_x: 0.010,
+            kd_y: 0.010,
+            kd_z: 0.010,
+            kd_phi: 0.012,
+            kd_theta: 0.012,
+            kd_psi: 0.012,
+            g: 9.8,
+            load_time: [0.0; EVENTS],
+            load_delta: [0.0; EVENTS],
+            d_bias: 0.0,
+            d_amplitude: 0.0,
+            d_omega: 0.0,
+            d_phase: 0.0,
+            thrust_max: 1e6,
+            motor_tau: 0.0,
+            ground: true,
+            internal_step: 1e-3,
+        }
+    }
+}
+
+/// The inputs, held constant over a communication step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    /// Commanded total thrust [N] (clamped to [0, thrust_max]).
+    pub thrust: f64,
+    /// Body torques [N.m].
+    pub tau_x: f64,
+    pub tau_y: f64,
+    pub tau_z: f64,
+    /// Extra vertical force [N] added to d(t).
+    pub d_ext: f64,
+}
+
+fn tol(t: f64) -> f64 {
+    TIME_TOL * t.abs().max(1.0)
+}
+
+/// The commanded thrust limited to [0, thrust_max].
+pub fn clamp_thrust(thrust: f64, thrust_max: f64) -> f64 {
+    thrust.max(0.0).min(thrust_max)
+}
+
+/// Mass at time `t` [kg]: m_start plus every non-zero delta whose time is <= t.
+pub fn mass(t: f64, p: &Params) -> f64 {
+    let limit = t + tol(t);
+    let mut m = p.m_start;
+    for i in 0..EVENTS {
+        if p.load_delta[i] != 0.0 && p.load_time[i] <= limit {
+            m += p.load_delta[i];
+        }
+    }
+    m
+}
+
+/// The payload events `(time, delta)` with a non-zero delta, sorted by time (stable).
+pub fn events(p: &Params) -> ([(f64, f64); EVENTS], usize) {
+    let mut ev = [(0.0, 0.0); EVENTS];
+    let mut n = 0;
+    for i in 0..EVENTS {
+        if p.load_delta[i] != 0.0 {
+            ev[n] = (p.load_time[i], p.load_delta[i]);
+            n += 1;
+        }
+    }
+    ev[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    (ev, n)
+}
+
+/// Every value m(t) takes after the start: `(time, mass)` after all events at exactly that
+/// time, in time order. As t grows, [`mass`] includes the events in this order (its tolerance
+/// can include an event slightly early, never out of order), so these are all its values
+/// besides m_start.
+pub fn mass_profile(p: &Params) -> ([(f64, f64); EVENTS], usize) {
+    let (ev, n) = events(p);
+    let mut out = [(0.0, 0.0); EVENTS];
+    let mut k = 0;
+    let mut m = p.m_start;
+    for i in 0..n {
+        m += ev[i].1;
+        if i + 1 == n || ev[i + 1].0 != ev[i].0 {
+            out[k] = (ev[i].0, m);
+            k += 1;
+        }
+    }
+    (out, k)
+}
+
+/// The vertical disturbance force d(t) [N], `d_ext` included.
+pub fn disturbance(t: f64, p: &Params, d_ext: f64) -> f64 {
+    p.d_bias + p.d_amplitude * (p.d_omega * t + p.d_phase).sin() + d_ext
+}
+
+/// The rotation matrix R of eq. 1 (body to earth, Z-Y-X Euler angles).
+pub fn rotation(phi: f64, theta: f64, psi: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(phi, theta, psi)
+}
+
+/// The thrust acting now: the lag state, or the clamped command without lag.
+fn acting_thrust(y: &State, inp: &Inputs, p: &Params) -> f64 {
+    if p.motor_tau > 0.0 {
+        y[THRUST]
+    } else {
+        clamp_thrust(inp.thrust, p.thrust_max)
+    }
+}
+
+/// The state derivative at time `t` with mass `m` and the held inputs.
+///
+/// ```text
+/// [x, y, z]'' = (R*[0, 0, T] + [0, 0, d(t)] - [kd_x vx, kd_y vy, kd_z vz]) / m - [0, 0, g]
+/// phi''   = theta' psi' (Iyy - Izz)/Ixx + (tau_x - kd_phi phi')/Ixx
+/// theta'' = phi' psi' (Izz - Ixx)/Iyy + (tau_y - kd_theta theta')/Iyy
+/// psi''   = phi' theta' (Ixx - Iyy)/Izz + (tau_z - kd_psi psi')/Izz
+/// T'      = (clamp(thrust) - T)/motor_tau     (T = clamp(thrust) when motor_tau = 0)
+/// ```
+pub fn derivative(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
+    let thrust = acting_thrust(y, inp, p);
+    let f = rotation(y[PHI], y[THETA], y[PSI]) * Vector3::new(0.0, 0.0, thrust);
+    let d = disturbance(t, p, inp.d_ext);
+    let (wx, wy, wz) = (y[WX], y[WY], y[WZ]);
+    let mut dy = [0.0; N];
+    dy[X] = y[VX];
+    dy[Y] = y[VY];
+    dy[Z] = y[VZ];
+    dy[VX] = (f.x - p.kd_x * y[VX]) / m;
+    dy[VY] = (f.y - p.kd_y * y[VY]) / m;
+    dy[VZ] = (f.z + d - p.kd_z * y[VZ]) / m - p.g;
+    dy[PHI] = wx;
+    dy[THETA] = wy;
+    dy[PSI] = wz;
+    dy[WX] = wy * wz * (p.iyy - p.izz) / p.ixx + (inp.tau_x - p.kd_phi * wx) / p.ixx;
+    dy[WY] = wx * wz * (p.izz - p.ixx) / p.iyy + (inp.tau_y - p.kd_theta * wy) / p.iyy;
+    dy[WZ] = wx * wy * (p.ixx - p.iyy) / p.izz + (inp.tau_z - p.kd_psi * wz) / p.izz;
+    dy[THRUST] = if p.motor_tau > 0.0 {
+        (clamp_thrust(inp.thrust, p.thrust_max) - y[THRUST]) / p.motor_tau
+    } else {
+        0.0
+    };
+    dy
+}
+
+/// Vertical acceleration the vehicle would have at rest (vz = 0) at time `t`.
+fn vertical_acceleration_at_rest(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> f64 {
+    let mut rest = *y;
+    rest[VZ] = 0.0;
+    derivative(t, &rest, m, inp, p)[VZ]
+}
+
+/// On the ground and unable to lift: `ground` on, z <= 0, vz <= 0 and the net vertical
+/// acceleration at rest <= 0. Such a state is held at z = 0, vz = 0.
+pub fn resting(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> bool {
+    p.ground && y[Z] <= 0.0 && y[VZ] <= 0.0 && vertical_acceleration_at_rest(t, y, m, inp, p) <= 0.0
+}
+
+/// One classical RK4 sub-step from `t` of length `dt`, with the ground contact: a resting
+/// vehicle (decided at the start of the sub-step) is held at z = 0, vz = 0, and a vehicle that
+/// would end the sub-step below the ground stops on it (inelastic touch-down). The ground acts
+/// on the vertical channel only; x, y and the attitude are integrated as in free flight.
+pub fn rk4_substep(t: f64, dt: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
+    let rest = resting(t, y, m, inp, p);
+    let half = 0.5 * dt;
+    let th = t + half;
+    let t1 = t + dt;
+    let k1 = derivative(t, y, m, inp, p);
+    let mut y2 = [0.0; N];
+    for i in 0..N {
+        y2[i] = y[i] + half * k1[i];
+    }
+    let k2 = derivative(th, &y2, m, inp, p);
+    let mut y3 = [0.0; N];
+    for i in 0..N {
+        y3[i] = y[i] + half * k2[i];
+    }
+    let k3 = derivative(th, &y3, m, inp, p);
+    let mut y4 = [0.0; N];
+    for i in 0..N {
+        y4[i] = y[i] + dt * k3[i];
+    }
+    let k4 = derivative(t1, &y4, m, inp, p);
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    if p.ground && (rest || out[Z] < 0.0) {
+        out[Z] = 0.0;
+        out[VZ] = 0.0;
+    }
+    out
+}
+
+/// The number of equal sub-steps of a segment of length `span`: the smallest n with
+/// span/n <= internal_step (up to a relative 1e-9, so 7 ms at 1 ms is 7 sub-steps), at least 1.
+pub fn substeps(span: f64, internal_step: f64) -> u64 {
+    let n = (span / internal_step - 1e-9).ceil();
+    if n >= 1.0 { n as u64 } else { 1 }
+}
+
+/// The points that split `[t0, t1]`: t0, every payload event strictly inside (farther than
+/// the time tolerance from both ends), t1, in increasing order. Returns the points and their
+/// count. Coincident events give zero-length segments, which [`advance`] skips.
+pub fn cuts(t0: f64, t1: f64, p: &Params) -> ([f64; EVENTS + 2], usize) {
+    let (ev, n_ev) = events(p);
+    let mut pts = [0.0; EVENTS + 2];
+    pts[0] = t0;
+    let mut n = 1;
+    let (lo, hi) = (t0 + tol(t0), t1 - tol(t1));
+    for &(te, _) in &ev[..n_ev] {
+        if lo < te && te < hi {
+            pts[n] = te;
+            n += 1;
+        }
+    }
+    pts[n] = t1;
+    (pts, n + 1)
+}
+
+/// Most RK4 sub-steps one communication step may take (about 3 s of computing; 2.8 h of
+/// simulated time at the default internal step). A longer step is refused before anything is
+/// integrated, so that `fmi2DoStep` always returns in bounded time.
+pub const MAX_SUBSTEPS: u64 = 10_000_000;
+
+/// Why a step could not be completed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// The step would need more than [`MAX_SUBSTEPS`] sub-steps (`n` saturates).
+    TooLong { substeps: u64 },
+    /// The mass on a segment starting at `time` is not positive.
+    Mass { time: f64, mass: f64 },
+    /// A state is not finite at the end of the step.
+    NonFinite { state: &'static str, value: f64 },
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::TooLong { substeps } => write!(
+                f,
+                "the step needs {substeps} RK4 sub-steps of at most internal_step, more than the {MAX_SUBSTEPS} allowed in one step; nothing was integrated: take shorter communication steps"
+            ),
+            StepError::Mass { time, mass } => write!(
+                f,
+                "the mass is {mass} kg (not positive) from t = {time} s on, after the payload events; the plant cannot continue"
+            ),
+            StepError::NonFinite { state, value } => write!(
+                f,
+                "the state {state} became {value} (not finite); the inputs or parameters drive the plant out of range"
+            ),
+        }
+    }
+}
+
+/// Integrate from `t0` to `t1` with the inputs held: split at the payload events inside the
+/// step, each segment into equal RK4 sub-steps no longer than `internal_step`, the mass
+/// constant on a segment (the value at its start). Returns the state at `t1` and the number of
+/// sub-steps taken, or why the step fails (`y0` is left as it was).
+pub fn advance(
+    t0: f64,
+    t1: f64,
+    y0: &State,
+    inp: &Inputs,
+    p: &Params,
+) -> Result<(State, u64), StepError> {
+    let mut y = *y0;
+    if p.motor_tau <= 0.0 {
+        // No lag: the acting thrust is the clamped command (kept in the state for a reader).
+        y[THRUST] = clamp_thrust(inp.thrust, p.thrust_max);
+    }
+    let (pts, n_pts) = cuts(t0, t1, p);
+    let planned = pts[..n_pts]
+        .windows(2)
+        .filter(|w| w[1] - w[0] > 0.0)
+        .fold(0u64, |n, w| {
+            n.saturating_add(substeps(w[1] - w[0], p.internal_step))
+        });
+    if planned > MAX_SUBSTEPS || !(t1 - t0).is_finite() {
+        return Err(StepError::TooLong { substeps: planned });
+    }
+    let mut total = 0;
+    for w in pts[..n_pts].windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let span = b - a;
+        if span <= 0.0 {
+            continue;
+        }
+        let m = mass(a, p);
+        if m <= 0.0 || m.is_nan() {
+            return Err(StepError::Mass { time: a, mass: m });
+        }
+        let n = substeps(span, p.internal_step);
+        let dt = span / n as f64;
+        for i in 0..n {
+            let t = a + i as f64 * dt;
+            y = rk4_substep(t, dt, &y, m, inp, p);
+        }
+        total += n;
+    }
+    let m1 = mass(t1, p);
+    if m1 <= 0.0 || m1.is_nan() {
+        return Err(StepError::Mass { time: t1, mass: m1 });
+    }
+    if let Some(i) = (0..N).find(|&i| !y[i].is_finite()) {
+        return Err(StepError::NonFinite {
+            state: STATE_NAMES[i],
+            value: y[i],
+        });
+    }
+    Ok((y, total))
+}
+
+/// The output `az` at time `t`: the vertical acceleration of state `y` with the held inputs,
+/// 0 while the vehicle rests on the ground.
+pub fn vertical_acceleration(t: f64, y: &State, inp: &Inputs, p: &Params) -> f64 {
+    let m = mass(t, p);
+    if resting(t, y, m, inp, p) {
+        0.0
+    } else {
+        derivative(t, y, m, inp, p)[VZ]
+    }
+}
