@@ -164,7 +164,7 @@ fn index_of<M: Model>(name: &str) -> usize {
 /// follow the inputs in initialization mode), so after initialization no output depends directly
 /// on an input set after the step: `<Outputs>` lists `dependencies=""` (no direct feedthrough, no
 /// algebraic loop for a master), while `<InitialUnknowns>` lists the inputs each output is computed
-/// from during initialization (`depends_on`).
+/// from during initialization (`depends_on`) and every parameter.
 fn unknowns<M: Model>(x: &mut Xml, element: &str, with_dependencies: bool) {
     let outputs: Vec<&Variable<M>> = M::variables()
         .iter()
@@ -176,7 +176,19 @@ fn unknowns<M: Model>(x: &mut Xml, element: &str, with_dependencies: bool) {
     x.open(element, &[]);
     for v in outputs {
         let mut deps: Vec<usize> = if with_dependencies {
-            v.depends_on.iter().map(|d| index_of::<M>(d)).collect()
+            // In initialization mode the knowns are the inputs and the variables with
+            // initial="exact" (every parameter here): an output follows its inputs and may
+            // follow any parameter.
+            v.depends_on
+                .iter()
+                .map(|d| index_of::<M>(d))
+                .chain(
+                    M::variables()
+                        .iter()
+                        .filter(|p| p.causality == Causality::Parameter)
+                        .map(|p| p.vr as usize + 1),
+                )
+                .collect()
         } else {
             Vec::new()
         };

@@ -195,7 +195,8 @@ fn controller_description_has_the_spec_interface() {
     assert_eq!(outputs, [8, 9, 10, 11, 12, 13]);
     assert_eq!(initial, [8, 9, 10, 11, 12, 13]);
     // In initialization mode thrust depends on all seven inputs, e on z and z_ref only, m_hat on
-    // none; after it (Outputs) nothing depends directly on an input (sample and hold).
+    // no input (each also on the parameters, indices 14..=39); after it (Outputs) nothing depends
+    // directly on an input (sample and hold).
     let deps = |section: &str, idx: &str| -> String {
         let start = els.iter().position(|(n, _)| n == section).unwrap();
         els[start..]
@@ -205,9 +206,15 @@ fn controller_description_has_the_spec_interface() {
             .unwrap()
             .to_owned()
     };
-    assert_eq!(deps("InitialUnknowns", "8"), "1 2 3 4 5 6 7");
-    assert_eq!(deps("InitialUnknowns", "12"), "1 3");
-    assert_eq!(deps("InitialUnknowns", "9"), "");
+    let params: Vec<String> = (14..=39).map(|i| i.to_string()).collect();
+    let with_params = |inputs: &str| {
+        let mut v: Vec<String> = inputs.split_whitespace().map(str::to_owned).collect();
+        v.extend(params.iter().cloned());
+        v.join(" ")
+    };
+    assert_eq!(deps("InitialUnknowns", "8"), with_params("1 2 3 4 5 6 7"));
+    assert_eq!(deps("InitialUnknowns", "12"), with_params("1 3"));
+    assert_eq!(deps("InitialUnknowns", "9"), with_params(""));
     for idx in ["8", "9", "10", "11", "12", "13"] {
         assert_eq!(
             deps("Outputs", idx),
