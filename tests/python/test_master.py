@@ -133,14 +133,18 @@ def test_controller_fmu_parameters_by_name_and_enumeration_items(controller_fmu:
 
 
 def test_demo_writes_csvs_plots_and_report(controller_fmu: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # demo is the alias of report that `cargo fmu demo` runs; here cut short (S1a whole, S2 to 25 s).
     out = tmp_path / "out"
-    assert main(["demo", "--fmu", str(controller_fmu), "--out", str(out)]) == 0
+    args = ["demo", "--fmu", str(controller_fmu), "--out", str(out), "--plant", "python",
+            "--scenarios", "S1a,S2", "--max-duration", "25", "--only-1ms", "--quiet"]
+    assert main(args) == 0
     for sc in ("S1a", "S2"):
-        assert (out / f"{sc}.png").stat().st_size > 10_000
+        assert (out / f"{sc}_1ms.png").stat().st_size > 10_000
         for law in ("lrsmc", "stsmc"):
-            data = read_csv(out / f"{sc}_{law}.csv")
-            assert data.size == {"S1a": 20000, "S2": 60000}[sc]
-            assert data["time"][-1] == pytest.approx({"S1a": 20.0, "S2": 60.0}[sc] - 1e-3)
+            data = read_csv(out / f"{sc}_{law}_1ms.csv")
+            assert data.size == {"S1a": 20000, "S2": 25000}[sc]
+            assert data["time"][-1] == pytest.approx({"S1a": 20.0, "S2": 25.0}[sc] - 1e-3)
     report = (out / "report.md").read_text()
-    assert "| S1a | lrsmc |" in report and "| S2 | stsmc |" in report
-    assert "+1 kg at 20 s" in report and "-0.5 kg at 40 s" in report
+    assert "### S1a: rest at z=0" in report and "### S2: exact hover" in report
+    assert "| lrsmc | 1 ms | +1 kg at 20 s |" in report and "| stsmc | 1 ms | 0 s: 0 -> 5 m |" in report
+    assert "Paper claims" in capsys.readouterr().out

@@ -1,13 +1,16 @@
-"""Hoverload, Python side: plant, co-simulation master, scenarios and metrics.
+"""Hoverload, Python side: plant, co-simulation master, scenarios, metrics, claims and report.
 
-The controller itself is the ``AltitudeController`` FMU built from the Rust sources
-(``cargo fmu build`` writes ``target/fmu/AltitudeController.fmu``); see SPEC.md for the contract.
+The controller is the ``AltitudeController`` FMU and the vehicle the ``QuadrotorPlant`` FMU, both
+built from the Rust sources (``cargo fmu build`` writes them to ``target/fmu/``); see SPEC.md.
 
-- :mod:`hoverload.plant`: vertical quadrotor plant in pure Python (RK4, payload events, ground);
-- :mod:`hoverload.master`: Gauss-Seidel master driving the controller FMU through fmpy;
+- :mod:`hoverload.plant`: the quadrotor in pure Python (the plant FMU's equations);
+- :mod:`hoverload.fmi`: one FMU2Slave instance, driven by name, with its log captured;
+- :mod:`hoverload.master`: Gauss-Seidel master (controller FMU + plant FMU or Python plant);
 - :mod:`hoverload.scenarios`: SPEC section 4 scenarios as data;
 - :mod:`hoverload.metrics`: SPEC section 5 metrics;
-- :mod:`hoverload.demo`: the ``python -m hoverload demo`` command.
+- :mod:`hoverload.claims`: SPEC section 6 claims and their computed verdicts;
+- :mod:`hoverload.report`: the report (figures, tables, report.md, report.html);
+- :mod:`hoverload.demo`, ``__main__``: the ``python -m hoverload run|report|demo`` command line.
 """
 
 __version__ = "0.1.0"

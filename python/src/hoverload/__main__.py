@@ -1,7 +1,15 @@
-"""Command line: ``python -m hoverload demo --fmu target/fmu/AltitudeController.fmu --out out/``.
+"""Command line of the Hoverload harness.
 
-``demo`` flies S1a and S2 (SPEC section 4) with both laws against the Python plant and writes the
-CSVs, one PNG per scenario and ``report.md`` into the output folder.
+    python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python --out DIR
+    python -m hoverload report [--plant fmu|python] [--out out]
+    python -m hoverload demo ...            (alias of report, what `cargo fmu demo` runs)
+
+``run`` flies one scenario with one law and writes its CSV and JSON; ``report`` flies every
+scenario of SPEC section 4 with both laws (1 ms, and 10 ms where the sampling matters), writes the
+CSVs, figures, ``report.md`` and a self-contained ``report.html``, and prints the claims table.
+The plant is the ``QuadrotorPlant`` FMU (``--plant fmu``) or the pure-Python plant
+(``--plant python``); by default the FMU when it has been built, else the Python plant.
+Errors (unknown scenario, missing FMU, FMI failure) are reported without a traceback.
 """
 
 from __future__ import annotations
@@ -12,44 +20,199 @@ import zipfile
 from pathlib import Path
 from typing import Sequence
 
-DEFAULT_FMU = Path("target/fmu/AltitudeController.fmu")
+REPO_ROOT = Path(__file__).resolve().parents[3]
+DEFAULT_FMU = REPO_ROOT / "target" / "fmu" / "AltitudeController.fmu"
+DEFAULT_PLANT_FMU = REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu"
+SCENARIO_IDS = ("S1a", "S1b", "S2", "S3", "S1p", "E1")  # kept in step with hoverload.scenarios (tested)
+
+
+class UsageError(Exception):
+    """A problem with the command line or the files it names: exit code 2, no traceback."""
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--plant", choices=("auto", "fmu", "python"), default="auto",
+                   help="plant: the QuadrotorPlant FMU or the pure-Python plant (default auto: the FMU if built)")
+    p.add_argument("--fmu", type=Path, default=DEFAULT_FMU, help=f"controller FMU (default {DEFAULT_FMU})")
+    p.add_argument("--plant-fmu", type=Path, default=DEFAULT_PLANT_FMU, help=f"plant FMU (default {DEFAULT_PLANT_FMU})")
+    p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m hoverload", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="fly S1a and S2 with both laws; write CSVs, plots and report.md")
-    demo.add_argument("--fmu", type=Path, default=DEFAULT_FMU, help=f"controller FMU (default {DEFAULT_FMU})")
-    demo.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
-    demo.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
+    run = sub.add_parser("run", help="fly one scenario with one law; write its CSV and JSON")
+    run.add_argument("scenario", help=f"scenario id ({', '.join(SCENARIO_IDS)})")
+    run.add_argument("--law", choices=("lrsmc", "stsmc"), default="lrsmc", help="control law (default lrsmc)")
+    run.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
+    run.add_argument("--duration", type=float, default=None, help="fly only this long [s] (default: the scenario's)")
+    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="WHO.NAME=VALUE",
+                     help="override a parameter: controller.NAME=VALUE or plant.NAME=VALUE (repeatable)")
+    run.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
+    _common(run)
+    for name, helptext in (("report", "fly every scenario with both laws; write CSVs, figures, report.md/.html"),
+                           ("demo", "alias of report (what `cargo fmu demo` runs)")):
+        rep = sub.add_parser(name, help=helptext)
+        rep.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
+        rep.add_argument("--scenarios", default=None, help=f"comma-separated subset (default all: {','.join(SCENARIO_IDS)})")
+        rep.add_argument("--max-duration", type=float, default=None,
+                         help="cut every scenario to at most this long [s] (quick look; claims not evaluated)")
+        rep.add_argument("--only-1ms", action="store_true", help="skip the 10 ms runs")
+        rep.add_argument("--no-csv", action="store_true", help="do not write the per-run CSV/JSON files")
+        _common(rep)
     return parser
+
+
+def _fmu_missing(kind: str, path: Path, extra: str = "") -> UsageError:
+    return UsageError(
+        f"{kind} FMU not found at {path}\n"
+        f"       build it first with `cargo fmu build` (it is written to target/fmu/){extra}"
+    )
+
+
+def _choose_plant(args: argparse.Namespace) -> str:
+    if not args.fmu.is_file():
+        raise _fmu_missing("controller", args.fmu, ", or pass --fmu PATH")
+    if args.plant == "fmu" and not args.plant_fmu.is_file():
+        raise _fmu_missing("plant", args.plant_fmu, ", pass --plant-fmu PATH, or fly the Python plant with --plant python")
+    if args.plant == "auto":
+        if args.plant_fmu.is_file():
+            return "fmu"
+        if not args.quiet:
+            print(f"note: plant FMU not found at {args.plant_fmu}; flying the pure-Python plant "
+                  "(`cargo fmu build` builds the FMU; --plant fmu requires it)", file=sys.stderr)
+        return "python"
+    return str(args.plant)
+
+
+def _parse_value(text: str) -> float | int | bool | str:
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text  # an enumeration item name (e.g. controller.adaptation=always)
+
+
+def _overrides(items: Sequence[str]) -> tuple[dict[str, object], dict[str, object]]:
+    ctrl: dict[str, object] = {}
+    plant: dict[str, object] = {}
+    for item in items:
+        who, sep, rest = item.partition(".")
+        name, eq, value = rest.partition("=")
+        if not sep or not eq or who not in ("controller", "plant") or not name:
+            raise UsageError(f"--set {item!r}: expected controller.NAME=VALUE or plant.NAME=VALUE")
+        (ctrl if who == "controller" else plant)[name] = _parse_value(value)
+    return ctrl, plant
+
+
+def _scenario(name: str):  # type: ignore[no-untyped-def]
+    from .scenarios import get_scenario
+
+    try:
+        return get_scenario(name)
+    except KeyError as exc:
+        raise UsageError(str(exc.args[0])) from None
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    sc = _scenario(args.scenario)
+    if not args.step > 0:
+        raise UsageError("--step must be > 0")
+    ctrl_over, plant_over = _overrides(args.overrides)
+    plant = _choose_plant(args)
+    from .master import fly, write_run
+    from .metrics import compute_metrics
+    from .progress import Progress
+
+    duration = sc.duration if args.duration is None else args.duration
+    progress = Progress(int(round(duration / args.step)), enabled=not args.quiet)
+    progress.start_run(f"{sc.id} {args.law} {args.step * 1e3:g} ms")
+    try:
+        run = fly(sc, args.law, step=args.step, duration=args.duration, plant=plant, controller_fmu=args.fmu,
+                  plant_fmu=args.plant_fmu, controller_parameters=ctrl_over,  # type: ignore[arg-type]
+                  plant_parameters=plant_over, progress=progress.update)  # type: ignore[arg-type]
+    finally:
+        progress.close()
+    csv = write_run(run, args.out)
+    m = compute_metrics(run.record, sc, run.duration)
+    print(f"{sc.id} {run.law} {run.step_label}, plant {run.plant_description}")
+    print(f"  {run.record.size} steps in {run.wall_time:.2f} s ({run.steps_per_second / 1e3:.1f}k steps/s) -> {csv}")
+    for s in m.steps:
+        print(f"  reference {s.z_from:g} -> {s.z_to:g} m at {s.time:g} s: ts(2 %) = {_t(s.ts_band)}, ts(1 mm) = {_t(s.ts_1mm)}")
+    for ev in m.events:
+        print(f"  {ev.delta_m:+g} kg at {ev.time:g} s: recovery 1 mm {_t(ev.recovery_1mm)}, 0.1 mm {_t(ev.recovery_01mm)}, "
+              f"peak |e| {ev.peak_e:.3g} m, peak |e'| {ev.peak_ed:.3g} m/s, m_hat within 5 % {_t(ev.m_hat_conv)}")
+    if m.error_stats is not None:
+        print(f"  e over {m.error_stats.start:g}-{m.error_stats.end:g} s: rms {m.error_stats.rms:.3g} m, max {m.error_stats.max:.3g} m")
+    if run.noise_seed is not None:
+        print(f"  measurement noise seed {run.noise_seed}")
+    for line in run.fmu_log:
+        print(f"  FMU: {line}")
+    return 0
+
+
+def _t(x: float | None) -> str:
+    return "not reached" if x is None else f"{x:.3g} s"
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    scenarios = None
+    if args.scenarios:
+        scenarios = [_scenario(s.strip()) for s in args.scenarios.split(",") if s.strip()]
+    if args.max_duration is not None and not args.max_duration > 0:
+        raise UsageError("--max-duration must be > 0")
+    plant = _choose_plant(args)
+    from .report import ReportOptions, claims_text, make_report
+    from .scenarios import SCENARIOS
+
+    options = ReportOptions(
+        plant=plant,
+        controller_fmu=args.fmu,
+        plant_fmu=args.plant_fmu,
+        out=args.out,
+        scenarios=tuple(scenarios) if scenarios else tuple(SCENARIOS.values()),
+        max_duration=args.max_duration,
+        steps=(1e-3,) if args.only_1ms else None,
+        write_csv=not args.no_csv,
+        progress=not args.quiet,
+    )
+    report = make_report(options)
+    print(claims_text(report.claims, report.plant_description))
+    print(f"{report.total_steps} steps in {report.loop_time:.1f} s of stepping ({report.total_steps / max(report.loop_time, 1e-9) / 1e3:.1f}k steps/s); "
+          f"report in {report.wall_time:.1f} s -> {report.markdown_path}, {report.html_path}")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
     args = _parser().parse_args(argv)
-    if args.command == "demo":
-        fmu: Path = args.fmu
-        if not fmu.is_file():
-            print(
-                f"error: controller FMU not found at {fmu}\n"
-                "       build it first with `cargo fmu build` (it is written to target/fmu/), "
-                "or pass --fmu PATH",
-                file=sys.stderr,
-            )
-            return 2
-        if not args.step > 0:
-            print("error: --step must be > 0", file=sys.stderr)
-            return 2
-        from .demo import run_demo  # imported late: a missing FMU is reported without loading numpy/fmpy
+    try:
+        if args.command == "run":
+            return _cmd_run(args)
+        return _cmd_report(args)
+    except UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - sorted below; unknown errors keep their traceback
+        from .fmi import FMUInterfaceError, SimulationError
 
-        try:
-            run_demo(fmu, args.out, step=args.step, progress=print)
-        except (OSError, ValueError, RuntimeError, zipfile.BadZipFile) as exc:
+        if isinstance(exc, SimulationError):
             print(f"error: {exc}", file=sys.stderr)
             return 1
-        return 0
-    return 2  # pragma: no cover - argparse rejects other commands
+        if isinstance(exc, (FMUInterfaceError, KeyError, ValueError, OSError, zipfile.BadZipFile)):
+            text = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+            print(f"error: {text}", file=sys.stderr)
+            return 1
+        raise
 
 
 if __name__ == "__main__":

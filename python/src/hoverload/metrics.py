@@ -1,32 +1,70 @@
 """Metrics of SPEC section 5, computed on a master record (see :data:`hoverload.master.RECORD_DTYPE`).
 
 All windows are half-open, ``[start, end)``, on the sample times of the record.  A metric that is
-not reached inside its window (never settled, never converged) is ``None``.
+not reached inside its window (never settled, never converged) is ``None``.  The errors are the
+true ones, ``e = z - z_ref`` and ``e' = vz - vz_ref`` from the plant's state, not the noisy values
+the controller saw (the record's ``e``; identical when a scenario has no measurement noise).
 
-- settling ``ts(band)``: smallest T with ``|e| <= band`` for all t in ``[t0 + T, end)``; bands 2 % of
-  the step and 1 mm.  Recovery after a load event: the same from the event, 1 mm and 0.1 mm.
-- peak ``|e|`` and peak ``|e'|`` after each load event (within 20 s).
+- settling ``ts(band)``: smallest T with ``|e| <= band`` for all t in ``[t0 + T, end)``, ``end``
+  the end of the segment (the next reference change or load event); bands 2 % of the step and
+  1 mm.  Recovery after a load event: the same from the event, 1 mm and 0.1 mm.
+- peak ``|e|`` and peak ``|e'|`` after each load event, within 20 s (and the segment).
 - m_hat convergence: time after an event until ``|m_hat - m| <= 5 % of |delta m|`` for the rest of
-  the window.
+  the segment.
 - ripple: peak-to-peak (and std) of the thrust over the last 10 s of a window, divided by its mean.
-- S3: rms and max of e over 10-60 s.
+- S3: rms and max of e over 10-60 s (the scenario's ``error_window``).
+
+Sampled reading of "smallest T": T is the time from the window start to the first sample after the
+last one outside the band (resolution: one communication step).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from .scenarios import Scenario
+
 __all__ = [
+    "SETTLING_STEP_FRACTION",
+    "SETTLING_ABS_BAND",
+    "RECOVERY_BANDS",
+    "PEAK_WINDOW",
+    "M_HAT_FRACTION",
+    "RIPPLE_WINDOW",
     "Ripple",
+    "StepMetrics",
+    "EventMetrics",
+    "WindowRipple",
+    "ErrorStats",
+    "EstimatorStats",
+    "RunMetrics",
     "window_mask",
     "settling_time",
     "peak_abs",
     "m_hat_convergence_time",
     "ripple",
     "rms_and_max",
+    "altitude_error",
+    "velocity_error",
+    "compute_metrics",
 ]
+
+SETTLING_STEP_FRACTION = 0.02
+"""Settling band as a fraction of the reference step (SPEC 5: 2 %)."""
+SETTLING_ABS_BAND = 1e-3
+"""Absolute settling band [m] (SPEC 5: 1 mm)."""
+RECOVERY_BANDS = (1e-3, 1e-4)
+"""Recovery bands after a load event [m] (SPEC 5: 1 mm and 0.1 mm)."""
+PEAK_WINDOW = 20.0
+"""Peaks after a load event are taken within this many seconds [s] (SPEC 5)."""
+M_HAT_FRACTION = 0.05
+"""m_hat has converged within this fraction of |delta m| (SPEC 5: 5 %)."""
+RIPPLE_WINDOW = 10.0
+"""Ripple is measured over the last this-many seconds of a window [s] (SPEC 5)."""
 
 
 def window_mask(time: np.ndarray, start: float, end: float) -> np.ndarray:
@@ -46,7 +84,7 @@ def settling_time(time: np.ndarray, e: np.ndarray, band: float, start: float, en
     err = np.abs(e[mask])
     if t.size == 0:
         return None
-    outside = np.nonzero(err > band)[0]
+    outside = np.nonzero(~(err <= band))[0]  # NaN counts as outside
     if outside.size == 0:
         return 0.0
     last = int(outside[-1])
@@ -68,7 +106,7 @@ def m_hat_convergence_time(
     delta_m: float,
     start: float,
     end: float,
-    fraction: float = 0.05,
+    fraction: float = M_HAT_FRACTION,
 ) -> float | None:
     """Time after ``start`` until ``|m_hat - m| <= fraction*|delta_m|`` for the rest of the window."""
     return settling_time(time, m_hat - mass, fraction * abs(delta_m), start, end)
@@ -86,13 +124,15 @@ class Ripple:
     """Mean thrust [N]."""
 
 
-def ripple(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last: float = 10.0) -> Ripple:
+def ripple(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last: float = RIPPLE_WINDOW) -> Ripple:
     """Ripple of the thrust over the last ``last`` seconds of ``[start, end)``."""
     mask = window_mask(time, max(start, end - last), end)
     u = thrust[mask]
     if u.size == 0:
         return Ripple(float("nan"), float("nan"), float("nan"))
     mean = float(np.mean(u))
+    if mean == 0.0 or not np.isfinite(mean):
+        return Ripple(float("nan"), float("nan"), mean)
     return Ripple(float(np.ptp(u)) / mean, float(np.std(u)) / mean, mean)
 
 
@@ -101,3 +141,168 @@ def rms_and_max(time: np.ndarray, e: np.ndarray, start: float, end: float) -> tu
     mask = window_mask(time, start, end)
     x = e[mask]
     return float(np.sqrt(np.mean(x * x))), float(np.max(np.abs(x)))
+
+
+def altitude_error(record: np.ndarray) -> np.ndarray:
+    """True altitude error ``z - z_ref`` [m]."""
+    return np.asarray(record["z"] - record["z_ref"])
+
+
+def velocity_error(record: np.ndarray) -> np.ndarray:
+    """True velocity error ``vz - vz_ref`` [m/s]."""
+    return np.asarray(record["vz"] - record["vz_ref"])
+
+
+# ------------------------------------------------------------------------------ one run
+@dataclass(frozen=True)
+class StepMetrics:
+    """Settling after one reference change."""
+
+    time: float
+    z_from: float
+    z_to: float
+    end: float
+    """End of the segment [s]."""
+    band: float
+    """2 % of the step [m]."""
+    ts_band: float | None
+    """ts(2 % of the step) [s]."""
+    ts_1mm: float | None
+    """ts(1 mm) [s]."""
+
+
+@dataclass(frozen=True)
+class EventMetrics:
+    """Metrics after one payload event."""
+
+    time: float
+    delta_m: float
+    end: float
+    """End of the segment [s]."""
+    recovery_1mm: float | None
+    recovery_01mm: float | None
+    peak_e: float
+    """max |e| over [event, event + 20 s) within the segment [m]."""
+    peak_ed: float
+    """max |e'| over the same interval [m/s]."""
+    m_hat_conv: float | None
+    """Time until |m_hat - m| <= 5 % of |delta m| for the rest of the segment [s]."""
+    m_hat_ptp_last: float
+    """Peak-to-peak of m_hat over the last 10 s of the segment [kg] (chattering of the estimate)."""
+    ed_last: float
+    """max |e'| over the last 10 s of the segment [m/s]."""
+
+
+@dataclass(frozen=True)
+class WindowRipple:
+    start: float
+    end: float
+    ripple: Ripple
+
+
+@dataclass(frozen=True)
+class ErrorStats:
+    """rms and max of |e| over a window (S3)."""
+
+    start: float
+    end: float
+    rms: float
+    max: float
+
+
+@dataclass(frozen=True)
+class EstimatorStats:
+    """How far the mass estimate strays from the true mass over the whole run."""
+
+    max_abs_error: float
+    """max |m_hat - m| [kg]."""
+    max_ratio: float
+    """max of max(m_hat/m, m/m_hat) (>= 1; inf if m_hat reached 0)."""
+    m_hat_min: float
+    m_hat_max: float
+
+
+@dataclass
+class RunMetrics:
+    """SPEC section 5 metrics of one run."""
+
+    steps: list[StepMetrics] = field(default_factory=list)
+    events: list[EventMetrics] = field(default_factory=list)
+    ripple: list[WindowRipple] = field(default_factory=list)
+    error_stats: ErrorStats | None = None
+    estimator: EstimatorStats | None = None
+    saturated_fraction: float = 0.0
+
+
+def compute_metrics(record: np.ndarray, scenario: Scenario, duration: float | None = None) -> RunMetrics:
+    """The SPEC section 5 metrics of one run of ``scenario`` (``duration``: the flown one)."""
+    t = record["time"]
+    end_time = float(t[-1] + record["step"][-1]) if "step" in (record.dtype.names or ()) else float(t[-1])
+    flown = min(scenario.duration, duration if duration is not None else end_time)
+    tol = 1e-9 * max(1.0, flown)
+    e = altitude_error(record)
+    ed = velocity_error(record)
+    out = RunMetrics()
+
+    def segment_end(start: float) -> float:
+        return min(scenario.window_end(start), flown)
+
+    for t0, z_from, z_to in scenario.reference_steps():
+        if t0 >= flown - tol:
+            continue
+        end = segment_end(t0)
+        band = SETTLING_STEP_FRACTION * abs(z_to - z_from)
+        out.steps.append(
+            StepMetrics(
+                time=t0,
+                z_from=z_from,
+                z_to=z_to,
+                end=end,
+                band=band,
+                ts_band=settling_time(t, e, band, t0, end),
+                ts_1mm=settling_time(t, e, SETTLING_ABS_BAND, t0, end),
+            )
+        )
+    for te, dm in scenario.load_events():
+        if te >= flown - tol:
+            continue
+        end = segment_end(te)
+        peak_end = min(te + PEAK_WINDOW, end)
+        last = window_mask(t, max(te, end - RIPPLE_WINDOW), end)
+        out.events.append(
+            EventMetrics(
+                time=te,
+                delta_m=dm,
+                end=end,
+                recovery_1mm=settling_time(t, e, RECOVERY_BANDS[0], te, end),
+                recovery_01mm=settling_time(t, e, RECOVERY_BANDS[1], te, end),
+                peak_e=peak_abs(t, e, te, peak_end),
+                peak_ed=peak_abs(t, ed, te, peak_end),
+                m_hat_conv=m_hat_convergence_time(t, record["m_hat"], record["mass"], dm, te, end),
+                m_hat_ptp_last=float(np.ptp(record["m_hat"][last])) if last.any() else float("nan"),
+                ed_last=float(np.max(np.abs(ed[last]))) if last.any() else float("nan"),
+            )
+        )
+    for w0, w1 in scenario.windows():
+        if w0 >= flown - tol:
+            continue
+        w1 = min(w1, flown)
+        out.ripple.append(WindowRipple(w0, w1, ripple(t, record["thrust"], w0, w1)))
+    if scenario.error_window is not None:
+        w0, w1 = scenario.error_window
+        w1 = min(w1, flown)
+        if w0 < w1 - tol:
+            rms, mx = rms_and_max(t, e, w0, w1)
+            out.error_stats = ErrorStats(w0, w1, rms, mx)
+    m_hat = record["m_hat"]
+    mass = record["mass"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.maximum(m_hat / mass, mass / m_hat)
+    out.estimator = EstimatorStats(
+        max_abs_error=float(np.max(np.abs(m_hat - mass))),
+        max_ratio=float(np.max(np.where(np.isfinite(ratio), ratio, np.inf))),
+        m_hat_min=float(np.min(m_hat)),
+        m_hat_max=float(np.max(m_hat)),
+    )
+    out.saturated_fraction = float(np.mean(record["saturated"]))
+    return out

@@ -2,10 +2,26 @@
 
 A :class:`Scenario` holds everything a master needs: the duration, the piecewise-constant altitude
 reference (``vz_ref = az_ref = 0``), the ``QuadrotorPlant`` parameters and the
-``AltitudeController`` parameters (by their FMI names).  The control law is chosen separately
-(:data:`LAWS`), since every scenario runs for both laws.
+``AltitudeController`` parameters (by their FMI names, SPEC section 3), the sensor noise the master
+adds to the controller's measurements, the communication steps the report flies and the analysis
+windows of SPEC section 5.  The control law is chosen separately (:data:`LAWS`), since every scenario
+runs for both laws.  Nothing here is code: a scenario differs from another only by its data.
 
-Only scenarios the vertical Python plant can fly are here (E1 needs motor lag and sensor noise).
+Which scenarios are flown at 10 ms as well as 1 ms (``steps``), and why: the sample rate matters
+wherever the discrete controller meets fast dynamics or a discontinuity, i.e. where SPEC section 5
+measures something the sampling changes:
+
+- ``S1a`` (tracking): the learning-rate surface and the reaching law act hardest at the start of a
+  large step, where a 10x coarser sample and hold changes the transient the paper's claim 1 times;
+- ``S2`` (load changes): recovery, peak errors and above all the thrust ripple of claim 4, which for
+  the super-twisting law's discontinuous ``sign(s)`` scales with the sample period;
+- ``S3`` (d = 3 sin t): disturbance rejection of claim 7 depends on how fast the laws react;
+- ``E1`` (flight test): a real autopilot samples at a few ms, with noise, motor lag and a thrust
+  limit; 10 ms is the pessimistic end.
+
+``S1b`` is three more steps of the ``S1a`` kind (its 10 ms run would repeat ``S1a``'s lesson at
+3.5x the cost), and ``S1p`` shows a structural property of the printed estimator (eq. 26 integrated
+outside the boundary layer), which diverges at any sample rate; they are flown at 1 ms only.
 """
 
 from __future__ import annotations
@@ -13,10 +29,28 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Mapping
 
-__all__ = ["LAWS", "Scenario", "SCENARIOS", "S1A", "S1B", "S1P", "S2", "S3", "law_value", "law_name"]
+__all__ = [
+    "LAWS",
+    "Companion",
+    "Scenario",
+    "SensorNoise",
+    "SCENARIOS",
+    "S1A",
+    "S1B",
+    "S1P",
+    "S2",
+    "S3",
+    "E1",
+    "law_value",
+    "law_name",
+    "get_scenario",
+]
 
 LAWS: Mapping[str, int] = {"lrsmc": 1, "stsmc": 2}
 """The ``law`` enumeration of the controller FMU: name -> value."""
+
+LAW_LABELS: Mapping[str, str] = {"lrsmc": "proposed (LR-SMC)", "stsmc": "super-twisting (ST-SMC)"}
+"""Human-readable names of the laws, for tables and plots."""
 
 ParamValue = float | int | bool
 
@@ -40,6 +74,36 @@ def law_name(law: str | int) -> str:
 
 
 @dataclass(frozen=True)
+class SensorNoise:
+    """White Gaussian noise the master adds to the controller's ``z`` and ``vz`` inputs.
+
+    One sample per communication step, drawn from ``numpy.random.default_rng(seed)``: first the
+    ``n`` altitude samples, then the ``n`` velocity samples (``n`` = number of steps).  Both laws see
+    the same realisation; the seed is recorded with every run.
+    """
+
+    sigma_z: float
+    """Standard deviation of the altitude noise [m]."""
+    sigma_vz: float
+    """Standard deviation of the vertical velocity noise [m/s]."""
+    seed: int
+    """Seed of the numpy Generator."""
+
+
+@dataclass(frozen=True)
+class Companion:
+    """An extra run flown beside a scenario with some controller parameters changed."""
+
+    name: str
+    """Short name (used in file names and legends)."""
+    controller: Mapping[str, ParamValue]
+    """Controller parameters that replace the scenario's."""
+    laws: tuple[str, ...] = ("lrsmc",)
+    """The laws the companion is flown with (parameters a law ignores make no companion for it)."""
+    description: str = ""
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One scenario of SPEC section 4."""
 
@@ -55,12 +119,20 @@ class Scenario:
     """``QuadrotorPlant`` parameters that differ from their defaults."""
     controller: Mapping[str, ParamValue] = field(default_factory=dict)
     """``AltitudeController`` parameters (other than ``law``) that differ from their defaults."""
+    noise: SensorNoise | None = None
+    """Measurement noise added by the master to the controller's ``z`` and ``vz`` (None: exact)."""
+    steps: tuple[float, ...] = (1e-3,)
+    """Communication steps the report flies it with [s] (see the module docstring for the choice)."""
+    error_window: tuple[float, float] | None = None
+    """Window of the rms and max of e (SPEC section 5, S3: 10-60 s); None: not computed."""
+    companions: tuple[Companion, ...] = ()
+    """Extra runs flown beside it (S1p: the same run with the boundary-layer gating)."""
 
     def z_ref(self, t: float) -> float:
         """The altitude reference at time ``t`` [m]."""
         value = self.z_ref_steps[0][1]
         for t_from, z in self.z_ref_steps:
-            if t >= t_from:
+            if t >= t_from - 1e-9 * max(1.0, abs(t_from)):
                 value = z
             else:
                 break
@@ -75,6 +147,16 @@ class Scenario:
                 events.append((float(self.plant.get(f"load_time_{i}", 0.0)), dm))
         return sorted(events)
 
+    def reference_steps(self) -> list[tuple[float, float, float]]:
+        """Every change of the reference ``(time, z_from, z_to)``, the first from ``z_start``."""
+        out = []
+        previous = float(self.plant.get("z_start", 0.0))
+        for t_from, z in self.z_ref_steps:
+            if z != previous:
+                out.append((float(t_from), previous, float(z)))
+            previous = z
+        return out
+
     def windows(self) -> list[tuple[float, float]]:
         """Analysis windows ``[start, end)``: split at reference changes and load events."""
         cuts = {0.0, self.duration}
@@ -82,6 +164,13 @@ class Scenario:
         cuts.update(t for t, _ in self.load_events() if 0.0 < t < self.duration)
         ordered = sorted(cuts)
         return list(zip(ordered[:-1], ordered[1:]))
+
+    def window_end(self, start: float) -> float:
+        """End of the analysis window that starts at ``start``."""
+        for w0, w1 in self.windows():
+            if abs(w0 - start) <= 1e-9 * max(1.0, abs(start)):
+                return w1
+        raise ValueError(f"no analysis window of {self.id} starts at {start}")
 
     def controller_parameters(self, law: str | int) -> dict[str, ParamValue]:
         """Controller parameters for one law, ``law`` included."""
@@ -96,6 +185,7 @@ S1A = Scenario(
     duration=20.0,
     z_ref_steps=((0.0, 5.0),),
     plant={"z_start": 0.0, "vz_start": 0.0, "ground": True},
+    steps=(1e-3, 1e-2),
 )
 
 S1B = Scenario(
@@ -121,6 +211,7 @@ S2 = Scenario(
         "load_delta_2": -0.5,
     },
     controller={"m_hat_start": 2.0},
+    steps=(1e-3, 1e-2),
 )
 
 S3 = Scenario(
@@ -129,6 +220,8 @@ S3 = Scenario(
     duration=60.0,
     z_ref_steps=((0.0, 5.0),),
     plant={"z_start": 5.0, "vz_start": 0.0, "d_amplitude": 3.0, "d_omega": 1.0},
+    steps=(1e-3, 1e-2),
+    error_window=(10.0, 60.0),
 )
 
 S1P = Scenario(
@@ -138,7 +231,59 @@ S1P = Scenario(
     z_ref_steps=((0.0, 0.5),),
     plant={"z_start": 0.0, "vz_start": 0.0, "ground": True},
     controller={"adaptation": 2},
+    companions=(
+        Companion(
+            name="boundary_layer",
+            controller={"adaptation": 1},
+            laws=("lrsmc",),
+            description="the same run with the default boundary-layer gating of eq. 26 (SPEC 2.e)",
+        ),
+    ),
 )
 
-SCENARIOS: Mapping[str, Scenario] = {s.id: s for s in (S1A, S1B, S2, S3, S1P)}
-"""All scenarios by id."""
+E1_VEHICLE_MASS = 1.3
+"""E1: mass of the paper's vehicle [kg]; the controller is told this and nothing of the load."""
+E1_TAKEOFF_LOAD = 0.5
+"""E1: take-off load the controller is not told of [kg]."""
+E1_THRUST_LIMIT = 28.8
+"""E1: lift limit [N]; the 1 kg load is 9.8/28.8 = 34 % of it, as the paper states."""
+
+E1 = Scenario(
+    id="E1",
+    description=(
+        "flight test: 1.3 kg vehicle + 0.5 kg untold take-off load, climb from rest to 5 m, "
+        "+1 kg at 10 s, all 1.5 kg released at 30 s; 28.8 N thrust limit, 20 ms motor lag, RTK noise"
+    ),
+    duration=45.0,
+    z_ref_steps=((0.0, 5.0),),
+    plant={
+        "m_start": E1_VEHICLE_MASS + E1_TAKEOFF_LOAD,
+        "z_start": 0.0,
+        "vz_start": 0.0,
+        "ground": True,
+        "load_time_1": 10.0,
+        "load_delta_1": 1.0,
+        "load_time_2": 30.0,
+        "load_delta_2": -(1.0 + E1_TAKEOFF_LOAD),
+        "thrust_max": E1_THRUST_LIMIT,
+        "motor_tau": 0.02,
+    },
+    controller={
+        "m_hat_start": E1_VEHICLE_MASS,
+        "m_nominal": E1_VEHICLE_MASS,
+        "thrust_max": E1_THRUST_LIMIT,
+    },
+    noise=SensorNoise(sigma_z=0.01, sigma_vz=0.02, seed=20_200_817),
+    steps=(1e-3, 1e-2),
+)
+
+SCENARIOS: Mapping[str, Scenario] = {s.id: s for s in (S1A, S1B, S2, S3, S1P, E1)}
+"""All scenarios by id, in the order of SPEC section 4."""
+
+
+def get_scenario(name: str) -> Scenario:
+    """The scenario of that id (case-insensitive); ``KeyError`` with the known ids otherwise."""
+    for sid, sc in SCENARIOS.items():
+        if sid.lower() == name.lower():
+            return sc
+    raise KeyError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")

@@ -1,0 +1,572 @@
+"""The report: fly every scenario with both laws, compute SPEC 5 metrics, judge SPEC 6 claims.
+
+:func:`make_report` flies each scenario of SPEC section 4 with both laws at each of its
+communication steps (``Scenario.steps``: 1 ms, and 10 ms where the sampling matters; see
+:mod:`hoverload.scenarios`) plus its companion runs, and writes into the output folder:
+
+- ``<scenario>_<law>[_<companion>]_<step>.csv`` and ``.json``: the record and the run's metadata
+  (parameters, plant, FMU GUID, noise seed, wall time, FMU warnings);
+- ``<scenario>_<step>.png``: altitude and reference, error, thrust, m_hat against the true mass,
+  d_hat and velocity error, both laws overlaid (companions dashed);
+- ``report.md`` (figures linked) and ``report.html`` (self-contained, figures as data URIs), with
+  the claims table, a metrics table per scenario and the run table with the step rates.
+
+The claim verdicts are computed by :mod:`hoverload.claims`; nothing here types one in.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+import re
+import textwrap
+import time as _time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from os import PathLike
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import claims as C
+from . import metrics as M
+from .master import DEFAULT_CONTROLLER_FMU, Run, fly, write_run
+from .progress import Progress
+from .scenarios import LAW_LABELS, LAWS, SCENARIOS, Companion, Scenario
+
+__all__ = ["ReportOptions", "RunSpec", "Report", "plan", "make_report", "claims_text", "plot_scenario"]
+
+Block = tuple[Any, ...]
+
+
+@dataclass
+class ReportOptions:
+    plant: str = "python"
+    """``"fmu"`` or ``"python"``."""
+    controller_fmu: Path = DEFAULT_CONTROLLER_FMU
+    plant_fmu: Path | None = None
+    out: Path = Path("out")
+    scenarios: Sequence[Scenario] = tuple(SCENARIOS.values())
+    max_duration: float | None = None
+    """Cut every scenario to at most this long [s] (a shortened report: claims not evaluated)."""
+    steps: Sequence[float] | None = None
+    """Fly only these of each scenario's steps (None: all of ``Scenario.steps``)."""
+    write_csv: bool = True
+    progress: bool = True
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    scenario: Scenario
+    law: str
+    step: float
+    duration: float
+    companion: Companion | None = None
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.duration / self.step))
+
+
+@dataclass
+class Report:
+    options: ReportOptions
+    runs: list[Run]
+    metrics: dict[int, M.RunMetrics]
+    claims: list[C.ClaimResult]
+    figures: list[Path]
+    markdown_path: Path
+    html_path: Path
+    wall_time: float
+    plant_description: str = ""
+
+    @property
+    def total_steps(self) -> int:
+        return sum(r.record.size for r in self.runs)
+
+    @property
+    def loop_time(self) -> float:
+        return sum(r.wall_time for r in self.runs)
+
+
+def _duration(sc: Scenario, steps: Sequence[float], max_duration: float | None) -> float:
+    if max_duration is None or max_duration >= sc.duration:
+        return sc.duration
+    coarse = max(steps)
+    n = math.floor(max_duration / coarse + 1e-9)
+    if n < 1:
+        raise ValueError(f"--max-duration {max_duration} is shorter than one step of {coarse} s")
+    return n * coarse
+
+
+def plan(options: ReportOptions) -> list[RunSpec]:
+    """The runs of the report, in order."""
+    specs = []
+    for sc in options.scenarios:
+        steps = [h for h in sc.steps if options.steps is None or any(abs(h - s) < 1e-12 for s in options.steps)]
+        if not steps:
+            continue
+        duration = _duration(sc, steps, options.max_duration)
+        for h in steps:
+            for law in LAWS:
+                specs.append(RunSpec(sc, law, h, duration))
+            for comp in sc.companions:
+                for law in comp.laws:
+                    specs.append(RunSpec(sc, law, h, duration, comp))
+    return specs
+
+
+# ------------------------------------------------------------------------------ figures
+COLORS = {"lrsmc": "tab:blue", "stsmc": "tab:orange"}
+COMPANION_COLOR = "tab:green"
+
+
+def _run_label(run: Run) -> str:
+    label = LAW_LABELS.get(run.law, run.law)
+    if run.companion:
+        label += f", {run.companion}"
+    return label
+
+
+PLOT_BUCKETS = 2500
+"""Curves longer than twice this are drawn as their min/max envelope over this many time buckets
+(each bucket contributes its minimum and its maximum, in time order): the picture keeps every
+extreme, ripple band and spike, at a fraction of the drawing time."""
+
+
+def _envelope(t: np.ndarray, y: np.ndarray, buckets: int = PLOT_BUCKETS) -> tuple[np.ndarray, np.ndarray]:
+    n = y.size
+    if n <= 2 * buckets:
+        return t, y
+    size = n // buckets
+    m = size * buckets
+    yb = y[:m].reshape(buckets, size)
+    tb = t[:m].reshape(buckets, size)
+    i_min = np.argmin(yb, axis=1)
+    i_max = np.argmax(yb, axis=1)
+    rows = np.arange(buckets)
+    first = np.minimum(i_min, i_max)
+    second = np.maximum(i_min, i_max)
+    tt = np.column_stack([tb[rows, first], tb[rows, second]]).ravel()
+    yy = np.column_stack([yb[rows, first], yb[rows, second]]).ravel()
+    if m < n:
+        tt = np.concatenate([tt, t[m:]])
+        yy = np.concatenate([yy, y[m:]])
+    return tt, yy
+
+
+def plot_scenario(scenario: Scenario, runs: Sequence[Run], path: str | PathLike[str]) -> None:
+    """One PNG: z and z_ref, e, thrust, m_hat vs true mass, d_hat, e'; runs overlaid."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(6, 1, figsize=(10, 15), sharex=True)
+    ax_z, ax_e, ax_u, ax_m, ax_d, ax_v = axes
+    ref_drawn = False
+    thrust_view: list[float] = []
+    thrust_peak = 0.0
+    m_values: list[float] = []
+    for r in runs:
+        rec = r.record
+        t = rec["time"]
+        color = COMPANION_COLOR if r.companion else COLORS.get(r.law)
+        style = "--" if r.companion else "-"
+        lab = _run_label(r)
+        if not ref_drawn:
+            ax_z.plot(*_envelope(t, rec["z_ref"]), "k--", lw=1, label="z_ref")
+            ax_m.plot(*_envelope(t, rec["mass"]), "k--", lw=1.2, label="true mass")
+            m_values += [float(np.min(rec["mass"])), float(np.max(rec["mass"]))]
+            ref_drawn = True
+        ax_z.plot(*_envelope(t, rec["z"]), style, color=color, lw=1.1, label=lab)
+        ax_e.plot(*_envelope(t, M.altitude_error(rec)), style, color=color, lw=0.9, label=lab)
+        ax_u.plot(*_envelope(t, rec["thrust"]), style, color=color, lw=0.7, label=lab)
+        ax_m.plot(*_envelope(t, rec["m_hat"]), style, color=color, lw=1.1, label=f"m_hat, {lab}")
+        ax_d.plot(*_envelope(t, rec["d_hat"]), style, color=color, lw=1.0, label=f"d_hat, {lab}")
+        ax_v.plot(*_envelope(t, M.velocity_error(rec)), style, color=color, lw=0.9, label=lab)
+        m_values += [float(np.min(rec["m_hat"])), float(np.max(rec["m_hat"]))]
+        thrust_peak = max(thrust_peak, float(np.max(rec["thrust"])))
+        late = rec["thrust"][t >= min(1.0, t[-1] / 2)]
+        if late.size:
+            thrust_view += [float(np.min(late)), float(np.max(late))]
+    if "d_amplitude" in scenario.plant and runs:
+        rec = runs[0].record
+        ax_d.plot(*_envelope(rec["time"], rec["d"]), "k--", lw=1, label="true d(t)")
+    if thrust_view:
+        lo, hi = min(thrust_view), max(thrust_view)
+        pad = 0.1 * max(hi - lo, 1.0)
+        ax_u.set_ylim(max(0.0, lo - pad) if lo >= 0 else lo - pad, hi + pad)
+        if thrust_peak > hi + pad:
+            ax_u.text(0.01, 0.95, f"initial transient (peak {thrust_peak:.0f} N) clipped from view",
+                      transform=ax_u.transAxes, va="top", fontsize=8, color="gray")
+    positive = [v for v in m_values if v > 0]
+    if positive and max(positive) / min(positive) > 10.0:
+        ax_m.set_yscale("log")
+    for ax in (ax_e, ax_v):
+        ax.set_yscale("symlog", linthresh=1e-3)
+    for te, dm in scenario.load_events():
+        for ax in axes:
+            ax.axvline(te, color="gray", lw=0.6, ls=":")
+        ax_z.text(te, 1.0, f" {dm:+g} kg", transform=ax_z.get_xaxis_transform(), va="bottom", fontsize=8, color="gray")
+    ax_z.set_ylabel("altitude z [m]")
+    ax_e.set_ylabel("e = z - z_ref [m]\n(symlog, linear < 1 mm)")
+    ax_u.set_ylabel("thrust [N]")
+    ax_m.set_ylabel("mass [kg]")
+    ax_d.set_ylabel("d_hat [N]")
+    ax_v.set_ylabel("e' = vz - vz_ref [m/s]\n(symlog, linear < 1 mm/s)")
+    ax_v.set_xlabel("time [s]")
+    step = runs[0].step_label if runs else ""
+    title = textwrap.fill(f"{scenario.id}: {scenario.description}", 110)
+    ax_z.set_title(f"{title}\n(communication step {step})", fontsize=10, pad=14)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------------------ text
+def _f(value: float | None, unit: str = "", digits: int = 3) -> str:
+    if value is None:
+        return "not reached"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "n/a" if math.isnan(value) else "inf"
+    return f"{value:.{digits}g}{(' ' + unit) if unit else ''}"
+
+
+def _pct(value: float) -> str:
+    return "n/a" if not math.isfinite(value) else f"{value * 100:.3g} %"
+
+
+def _law_cell(run: Run) -> str:
+    return run.law + (f" ({run.companion})" if run.companion else "")
+
+
+def _scenario_blocks(sc: Scenario, runs: Sequence[Run], ms: dict[int, M.RunMetrics], figures: dict[tuple[str, str], Path]) -> list[Block]:
+    blocks: list[Block] = [("h", 3, f"{sc.id}: {sc.description}")]
+    facts = [f"duration {sc.duration:g} s", f"communication steps {', '.join(f'{h * 1e3:g} ms' for h in sc.steps)}"]
+    if sc.plant:
+        facts.append("plant " + ", ".join(f"`{k}={v}`" for k, v in sc.plant.items()))
+    if sc.controller:
+        facts.append("controller " + ", ".join(f"`{k}={v}`" for k, v in sc.controller.items()))
+    if sc.noise:
+        facts.append(
+            f"noise added to the controller's z and vz: sigma {sc.noise.sigma_z:g} m and {sc.noise.sigma_vz:g} m/s, "
+            f"numpy default_rng seed {sc.noise.seed}"
+        )
+    for comp in sc.companions:
+        facts.append(f"companion `{comp.name}` ({', '.join(comp.laws)}): {comp.description}")
+    blocks.append(("p", "; ".join(facts) + "."))
+    for run in runs:
+        if run.shortened:
+            blocks.append(("p", f"Shortened run: flown for {run.duration:g} s of {sc.duration:g} s."))
+            break
+    for (sid, step), path in figures.items():
+        if sid == sc.id:
+            blocks.append(("img", path.name, f"{sc.id}, {step}"))
+    with_steps = [r for r in runs if ms[id(r)].steps]
+    if with_steps:
+        rows = []
+        for r in with_steps:
+            for s in ms[id(r)].steps:
+                rows.append([_law_cell(r), r.step_label, f"{s.time:g} s: {s.z_from:g} -> {s.z_to:g} m",
+                             _f(s.band, "m"), _f(s.ts_band, "s"), _f(s.ts_1mm, "s")])
+        blocks.append(("p", "Settling after each reference change (to the end of its segment):"))
+        blocks.append(("table", ["law", "step", "reference change", "2 % band", "ts(2 %)", "ts(1 mm)"], rows))
+    with_events = [r for r in runs if ms[id(r)].events]
+    if with_events:
+        rows = []
+        for r in with_events:
+            for ev in ms[id(r)].events:
+                conv = "no estimator" if r.law == "stsmc" else _f(ev.m_hat_conv, "s")
+                rows.append([_law_cell(r), r.step_label, f"{ev.delta_m:+g} kg at {ev.time:g} s",
+                             _f(ev.recovery_1mm, "s"), _f(ev.recovery_01mm, "s"), _f(ev.peak_e, "m"),
+                             _f(ev.peak_ed, "m/s"), conv, _f(ev.m_hat_ptp_last, "kg")])
+        blocks.append(("p", "After each load event (recovery: to the end of the segment; peaks within 20 s):"))
+        blocks.append(("table", ["law", "step", "event", "recovery (1 mm)", "recovery (0.1 mm)", "peak |e|",
+                                 "peak |e'|", "m_hat within 5 % of |dm|", "m_hat p-p, last 10 s"], rows))
+    if sc.error_window is not None:
+        rows = []
+        for r in runs:
+            es = ms[id(r)].error_stats
+            if es is not None:
+                rows.append([_law_cell(r), r.step_label, f"{es.start:g}-{es.end:g} s", _f(es.rms, "m"), _f(es.max, "m")])
+        if rows:
+            blocks.append(("table", ["law", "step", "window", "rms e", "max |e|"], rows))
+    rows = []
+    for r in runs:
+        for w in ms[id(r)].ripple:
+            rows.append([_law_cell(r), r.step_label, f"{w.start:g}-{w.end:g} s", _f(w.ripple.mean, "N", 4),
+                         _pct(w.ripple.peak_to_peak), _pct(w.ripple.std)])
+    blocks.append(("p", "Thrust ripple over the last 10 s of each window:"))
+    blocks.append(("table", ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean"], rows))
+    rows = []
+    for r in runs:
+        est = ms[id(r)].estimator
+        assert est is not None
+        rows.append([_law_cell(r), r.step_label, _f(est.max_abs_error, "kg"), _f(est.max_ratio),
+                     f"{est.m_hat_min:.3g}-{est.m_hat_max:.3g} kg",
+                     f"{float(np.min(r.record['mass'])):.3g}-{float(np.max(r.record['mass'])):.3g} kg",
+                     _pct(ms[id(r)].saturated_fraction)])
+    blocks.append(("p", "Mass estimate over the whole run (the ST-SMC's m_hat is its fixed m_nominal) and thrust limits:"))
+    blocks.append(("table", ["law", "step", "max |m_hat - m|", "max m_hat/m or m/m_hat", "m_hat range",
+                             "true mass range", "saturated"], rows))
+    return blocks
+
+
+def _claims_blocks(claims: Sequence[C.ClaimResult]) -> list[Block]:
+    rows = []
+    for c in claims:
+        measured = C.figures_text(c.figures) if c.figures else "-"
+        if c.notes:
+            measured += " (" + "; ".join(c.notes) + ")"
+        ten = C.figures_text(c.figures_10ms) if c.figures_10ms else "-"
+        rows.append([str(c.number), c.claim, c.source, measured, ten, c.direction_text + ": " + c.basis(), f"**{c.verdict}**"])
+    text = (
+        f"Verdicts are computed by `hoverload.claims` from the 1 ms runs, never typed in. A figure is "
+        f"*within* if it is within a factor {C.FACTOR:g} of the paper's, *favourable* / *unfavourable* if "
+        f"better / worse than that (for an ST-SMC figure, favourable means the baseline does even worse than "
+        f"the paper says). **not reproduced**: the paper's direction fails; **direction only**: it holds but "
+        f"some figure is unfavourable; **better**: it holds, nothing is unfavourable and a figure of the "
+        f"proposed controller is favourable; **reproduced**: everything within the factor; **not evaluated**: "
+        f"the runs it needs were not flown whole. Claim 7 has no figure in the paper: \"much less\" is read as "
+        f"\"by at least the factor\". Claim 8 reads \"back at the setpoint\" as |e| within "
+        f"{C.CLAIM8_BAND_FRACTION * 100:g} % of the 5 m climb, as SPEC 5 does for settling. The 10 ms column is "
+        f"for information."
+    )
+    return [
+        ("h", 2, "The paper's claims (SPEC section 6)"),
+        ("p", text),
+        ("table", ["#", "claim", "run", "measured (1 ms)", "measured (10 ms)", "basis", "verdict"], rows),
+    ]
+
+
+def claims_text(claims: Sequence[C.ClaimResult], plant: str = "") -> str:
+    """The claims table for a terminal."""
+    lines = [f"Paper claims (SPEC section 6){' - plant ' + plant if plant else ''}:"]
+    for c in claims:
+        lines.append(f"  {c.number}. [{c.verdict}] {c.claim}")
+        if c.figures:
+            lines.append(f"       measured (1 ms): {C.figures_text(c.figures)}")
+        if c.notes:
+            lines.append(f"       {'; '.join(c.notes)}")
+        lines.append(f"       basis: {c.direction_text}: {c.basis()}")
+    return "\n".join(lines)
+
+
+def _observations(runs: Sequence[Run], ms: dict[int, M.RunMetrics]) -> list[str]:
+    """Facts worth a sentence, computed from the runs."""
+    notes = []
+    for r in runs:
+        est = ms[id(r)].estimator
+        if r.law != "lrsmc" or est is None or r.step != 1e-3:
+            continue
+        if est.max_ratio > 1.5:
+            rec = r.record
+            k = int(np.argmax(np.maximum(rec["m_hat"] / rec["mass"], rec["mass"] / rec["m_hat"])))
+            notes.append(
+                f"{r.scenario.id}{' (' + r.companion + ')' if r.companion else ''}, LR-SMC at 1 ms: m_hat reached "
+                f"{rec['m_hat'][k]:.3g} kg at t = {rec['time'][k]:.3g} s against a true mass of {rec['mass'][k]:.3g} kg "
+                f"(thrust saturated in {ms[id(r)].saturated_fraction * 100:.3g} % of the steps of the run)."
+            )
+    return notes
+
+
+def _document(report_runs: Sequence[Run], ms: dict[int, M.RunMetrics], claims: Sequence[C.ClaimResult],
+              figures: dict[tuple[str, str], Path], options: ReportOptions, plant_description: str,
+              wall_time: float) -> list[Block]:
+    total = sum(r.record.size for r in report_runs)
+    loop = sum(r.wall_time for r in report_runs)
+    guid = report_runs[0].controller_guid if report_runs else ""
+    shortened = any(r.shortened for r in report_runs)
+    blocks: list[Block] = [
+        ("h", 1, "Hoverload report"),
+        ("p", f"Generated {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}. Controller: "
+              f"`{options.controller_fmu}` (GUID `{guid}`). Plant: {plant_description}. Gauss-Seidel master, "
+              f"controller first (SPEC section 1); metrics as SPEC section 5 defines them, on the true errors "
+              f"z - z_ref and vz - vz_ref."),
+    ]
+    if shortened:
+        blocks.append(("p", f"**Shortened report** (every scenario cut to at most {options.max_duration:g} s): "
+                            "claims that need a whole scenario are not evaluated."))
+    blocks += _claims_blocks(claims)
+    blocks.append(("h", 2, "Scenarios (SPEC section 4)"))
+    blocks.append(("p", "1 ms for every scenario; 10 ms as well where the sample rate changes what SPEC 5 measures "
+                        "(S1a transient, S2 recovery and ripple, S3 disturbance rejection, E1 flight test); S1b "
+                        "repeats S1a's kind of step and S1p's estimator divergence is structural, so they fly at "
+                        "1 ms only."))
+    for sc in options.scenarios:
+        sc_runs = [r for r in report_runs if r.scenario.id == sc.id]
+        if sc_runs:
+            blocks += _scenario_blocks(sc, sc_runs, ms, figures)
+    blocks.append(("h", 2, "Runs"))
+    rows = [[r.scenario.id, _law_cell(r), r.step_label, f"{r.duration:g} s", str(r.record.size),
+             f"{r.wall_time:.2f} s", f"{r.steps_per_second / 1e3:.1f}k", str(r.noise_seed) if r.noise_seed is not None else "-",
+             str(len(r.fmu_log))] for r in report_runs]
+    blocks.append(("table", ["scenario", "law", "step", "flown", "steps", "loop time", "steps/s", "noise seed",
+                             "FMU warnings"], rows))
+    blocks.append(("p", f"{total} steps in {loop:.1f} s of stepping loops ({total / loop / 1e3 if loop > 0 else 0:.1f}k "
+                        f"steps/s on average; the whole report took {wall_time:.1f} s with metrics, figures and CSVs)."))
+    warnings = [f"{r.name}: {line}" for r in report_runs for line in r.fmu_log]
+    if warnings:
+        blocks.append(("p", "FMU log lines of status warning or worse:"))
+        blocks.append(("pre", "\n".join(warnings[:50])))
+    notes = [
+        "m_hat and d_hat are not separately identifiable at hover (SPEC 2.d): the proposed law learns the total "
+        "thrust bias m_hat*g - d_hat, almost all of it in m_hat.",
+        "The ST-SMC has no estimator: its m_hat output is its fixed m_nominal, so its m_hat convergence is never "
+        "reached by construction.",
+        "The LR-SMC's estimators are driven by u_hat_1z, not by the clamped thrust (SPEC 2.f): while the thrust "
+        "sits at a limit inside the boundary layer, m_hat and d_hat keep integrating (no anti-windup), and so does "
+        "the ST-SMC's integral term I.",
+    ] + _observations(report_runs, ms)
+    blocks.append(("h", 2, "Notes"))
+    blocks += [("li", n) for n in notes]
+    return blocks
+
+
+# ------------------------------------------------------------------------------ rendering
+def render_markdown(blocks: Sequence[Block]) -> str:
+    out: list[str] = []
+    for b in blocks:
+        kind = b[0]
+        if kind == "h":
+            out += ["#" * b[1] + " " + b[2], ""]
+        elif kind == "p":
+            out += [b[1], ""]
+        elif kind == "li":
+            out.append(f"- {b[1]}")
+        elif kind == "img":
+            out += [f"![{b[2]}]({b[1]})", ""]
+        elif kind == "pre":
+            out += ["```", b[1], "```", ""]
+        elif kind == "table":
+            headers, rows = b[1], b[2]
+
+            def cell(x: str) -> str:
+                return str(x).replace("|", "\\|").replace("\n", " ")
+
+            out.append("| " + " | ".join(cell(h) for h in headers) + " |")
+            out.append("|" + "---|" * len(headers))
+            out += ["| " + " | ".join(cell(c) for c in row) + " |" for row in rows]
+            out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+_CODE = re.compile(r"`([^`]+)`")
+_BOLD = re.compile(r"\*\*([^*]+)\*\*")
+_EM = re.compile(r"\*([^*]+)\*")
+
+
+def _html_inline(text: str) -> str:
+    s = html.escape(str(text), quote=False)
+    s = _CODE.sub(r"<code>\1</code>", s)
+    s = _BOLD.sub(r"<strong>\1</strong>", s)
+    return _EM.sub(r"<em>\1</em>", s)
+
+
+_CSS = """
+body { font-family: system-ui, sans-serif; max-width: 1200px; margin: 2em auto; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1.2em; font-size: 0.85em; }
+th, td { border: 1px solid #ccc; padding: 3px 6px; text-align: left; vertical-align: top; }
+th { background: #f3f3f3; }
+img { max-width: 100%; border: 1px solid #ddd; }
+code { background: #f5f5f5; padding: 0 2px; }
+pre { background: #f5f5f5; padding: 0.5em; overflow-x: auto; font-size: 0.8em; }
+"""
+
+
+def render_html(blocks: Sequence[Block], folder: Path) -> str:
+    out = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Hoverload report</title>",
+           f"<style>{_CSS}</style></head><body>"]
+    in_list = False
+    for b in blocks:
+        kind = b[0]
+        if kind != "li" and in_list:
+            out.append("</ul>")
+            in_list = False
+        if kind == "h":
+            out.append(f"<h{b[1]}>{_html_inline(b[2])}</h{b[1]}>")
+        elif kind == "p":
+            out.append(f"<p>{_html_inline(b[1])}</p>")
+        elif kind == "li":
+            if not in_list:
+                out.append("<ul>")
+                in_list = True
+            out.append(f"<li>{_html_inline(b[1])}</li>")
+        elif kind == "img":
+            data = base64.b64encode((folder / b[1]).read_bytes()).decode("ascii")
+            out.append(f"<figure><img alt=\"{html.escape(b[2])}\" src=\"data:image/png;base64,{data}\">"
+                       f"<figcaption>{html.escape(b[2])}</figcaption></figure>")
+        elif kind == "pre":
+            out.append(f"<pre>{html.escape(b[1])}</pre>")
+        elif kind == "table":
+            headers, rows = b[1], b[2]
+            out.append("<table><thead><tr>" + "".join(f"<th>{_html_inline(h)}</th>" for h in headers) + "</tr></thead><tbody>")
+            out += ["<tr>" + "".join(f"<td>{_html_inline(c)}</td>" for c in row) + "</tr>" for row in rows]
+            out.append("</tbody></table>")
+    if in_list:
+        out.append("</ul>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+# ------------------------------------------------------------------------------ driver
+def make_report(options: ReportOptions) -> Report:
+    """Fly, measure, plot, judge and write; see the module docstring."""
+    t_start = _time.perf_counter()
+    out = Path(options.out)
+    out.mkdir(parents=True, exist_ok=True)
+    specs = plan(options)
+    if not specs:
+        raise ValueError("nothing to fly: no scenario has one of the requested steps")
+    progress = Progress(sum(s.steps for s in specs), enabled=options.progress)
+    runs: list[Run] = []
+    ms: dict[int, M.RunMetrics] = {}
+    plant_description = ""
+    try:
+        for spec in specs:
+            label = f"{spec.scenario.id} {spec.law}{' ' + spec.companion.name if spec.companion else ''} {spec.step * 1e3:g} ms"
+            progress.start_run(label)
+            run = fly(
+                spec.scenario,
+                spec.law,
+                step=spec.step,
+                duration=spec.duration,
+                plant=options.plant,
+                controller_fmu=options.controller_fmu,
+                plant_fmu=options.plant_fmu,
+                controller_parameters=spec.companion.controller if spec.companion else None,
+                companion=spec.companion.name if spec.companion else None,
+                progress=progress.update,
+            )
+            plant_description = plant_description or run.plant_description
+            ms[id(run)] = M.compute_metrics(run.record, spec.scenario, run.duration)
+            if options.write_csv:
+                write_run(run, out)
+            runs.append(run)
+            progress.end_run(
+                f"{label}: {run.record.size} steps in {run.wall_time:.2f} s ({run.steps_per_second / 1e3:.1f}k steps/s)"
+            )
+    finally:
+        progress.close()
+    figures: dict[tuple[str, str], Path] = {}
+    for sc in options.scenarios:
+        for h in sorted({r.step for r in runs if r.scenario.id == sc.id and r.step is not None}):
+            group = [r for r in runs if r.scenario.id == sc.id and r.step == h]
+            path = out / f"{sc.id}_{h * 1e3:g}ms.png"
+            plot_scenario(sc, group, path)
+            figures[(sc.id, group[0].step_label)] = path
+    claims = C.evaluate_claims(runs, ms)
+    wall = _time.perf_counter() - t_start
+    blocks = _document(runs, ms, claims, figures, options, plant_description, wall)
+    md_path = out / "report.md"
+    html_path = out / "report.html"
+    md_path.write_text(render_markdown(blocks), encoding="utf-8")
+    html_path.write_text(render_html(blocks, out), encoding="utf-8")
+    return Report(options, runs, ms, claims, list(figures.values()), md_path, html_path,
+                  _time.perf_counter() - t_start, plant_description)

@@ -1,0 +1,133 @@
+"""The report, generated from a shortened run of every scenario: every figure and table is there,
+the HTML is self-contained, the claims carry computed verdicts, and the verdict rule is the
+documented one."""
+
+from __future__ import annotations
+
+import base64
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.util import read_csv
+
+from harness_flights import controller_fmu_path, plant_fmu_path
+from hoverload import claims as C
+from hoverload.master import write_run
+from hoverload.report import Report, ReportOptions, make_report
+from hoverload.scenarios import SCENARIOS
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+SHORT = 22.0  # s: S1a and S1p whole (20 s), the first load event of S2 (20 s) and E1 (10 s) inside
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory: pytest.TempPathFactory) -> Report:
+    out = tmp_path_factory.mktemp("report")
+    # CSVs off: the record round trip is checked on one run below (and by test_harness_cli.py)
+    return make_report(ReportOptions(plant="python", controller_fmu=controller_fmu_path(), plant_fmu=plant_fmu_path(),
+                                     out=out, max_duration=SHORT, write_csv=False, progress=False))
+
+
+def md_tables(text: str) -> list[list[list[str]]]:
+    """Markdown tables as lists of rows of cells (header first, separator dropped)."""
+    tables, current = [], []
+    for line in text.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip())[1:-1]]
+            if not all(set(c) <= {"-"} for c in cells):
+                current.append(cells)
+        elif current:
+            tables.append(current)
+            current = []
+    if current:
+        tables.append(current)
+    return tables
+
+
+def test_every_figure_is_written_linked_and_embedded(report: Report) -> None:
+    md = report.markdown_path.read_text()
+    html = report.html_path.read_text()
+    expected = [f"{sc.id}_{h * 1e3:g}ms.png" for sc in SCENARIOS.values() for h in sc.steps]
+    assert sorted(p.name for p in report.figures) == sorted(expected)
+    for name in expected:
+        data = (report.markdown_path.parent / name).read_bytes()
+        assert data.startswith(PNG_MAGIC) and len(data) > 20_000, name
+        assert f"]({name})" in md, name
+    uris = re.findall(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    assert len(uris) == len(expected)
+    assert all(base64.b64decode(u).startswith(PNG_MAGIC) for u in uris)
+    # self-contained: no other src or linked resource
+    assert len(re.findall(r'src="', html)) == len(expected) and "<link" not in html and "<script" not in html
+
+
+def test_every_scenario_has_its_metrics_tables(report: Report) -> None:
+    md = report.markdown_path.read_text()
+    sections = re.split(r"^### ", md, flags=re.M)[1:]
+    by_id = {s.split(":", 1)[0]: s for s in sections}
+    assert set(by_id) == set(SCENARIOS)
+    for sid, sc in SCENARIOS.items():
+        text = by_id[sid]
+        tables = md_tables(text)
+        headers = [t[0] for t in tables]
+        assert ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean"] in headers, sid
+        if sc.reference_steps():
+            assert any(h[:3] == ["law", "step", "reference change"] for h in headers), sid
+        if sc.load_events():
+            assert any(h[:3] == ["law", "step", "event"] for h in headers), sid
+        if sc.error_window:
+            assert ["law", "step", "window", "rms e", "max |e|"] in [[c.replace("\\|", "|") for c in h] for h in headers]
+        for table in tables:  # well-formed and one row per run (and per segment/event/window)
+            assert all(len(row) == len(table[0]) for row in table), (sid, table[0])
+            assert len(table) > 1
+        flown = {(r.law, r.companion, r.step) for r in report.runs if r.scenario.id == sid}
+        assert len(flown) == len(sc.steps) * (2 + sum(len(c.laws) for c in sc.companions))
+
+
+def test_claims_table_has_a_computed_verdict_per_claim(report: Report) -> None:
+    md = report.markdown_path.read_text()
+    claims_table = next(t for t in md_tables(md) if t[0][:2] == ["#", "claim"])
+    assert [row[0] for row in claims_table[1:]] == [str(i) for i in range(1, 9)]
+    verdicts = [row[-1].strip("*") for row in claims_table[1:]]
+    assert all(v in C.VERDICTS for v in verdicts)
+    assert verdicts == [c.verdict for c in report.claims]
+    # Shortened: only claim 1 (S1a, 20 s, flown whole) can be judged; the others need whole runs.
+    assert verdicts[0] != "not evaluated" and set(verdicts[1:]) == {"not evaluated"}
+    assert "Shortened report" in md
+
+
+def test_csv_of_a_report_run_reads_back(report: Report, tmp_path: Path) -> None:
+    run = next(r for r in report.runs if r.scenario.id == "S2" and r.law == "lrsmc" and r.step == 1e-3)
+    csv = write_run(run, tmp_path)
+    back = read_csv(csv)
+    assert back.size == run.record.size == int(round(SHORT / 1e-3))
+    for name in run.record.dtype.names or ():
+        assert np.array_equal(back[name], run.record[name].astype(np.float64)), name
+    assert json.loads(csv.with_suffix(".json").read_text())["shortened"] is True
+
+
+# ------------------------------------------------------------------------------ the verdict rule
+def fig(measured: float | None, paper: float, role: str = "subject", kind: str = "figure") -> C.Figure:
+    return C.Figure("x", measured, paper, "", role, kind)
+
+
+def test_verdict_rule_is_the_documented_one() -> None:
+    f = C.FACTOR
+    assert C.verdict([fig(3.0, 3.0), fig(12.0, 12.0, "baseline")], True) == "reproduced"
+    assert C.verdict([fig(3.0 * f * 0.99, 3.0)], True) == "reproduced"  # just within the factor
+    assert C.verdict([fig(3.0 / f / 1.01, 3.0)], True) == "better"  # better by more than the factor
+    assert C.verdict([fig(3.0 * f * 1.01, 3.0)], True) == "direction only"  # worse by more
+    assert C.verdict([fig(3.0, 3.0), fig(12.0 / f / 1.01, 12.0, "baseline")], True) == "direction only"
+    assert C.verdict([fig(1.0, 3.0), fig(12.0 * f * 2, 12.0, "baseline")], True) == "better"
+    assert C.verdict([fig(3.0, 3.0)], False) == "not reproduced"
+    assert C.verdict([], None) == "not evaluated"
+    assert C.verdict([fig(None, 2.0)], True) == "direction only"  # never reached = infinitely slow
+    assert C.verdict([fig(0.0, 2.0)], True) == "better"
+    bound = 1.0 / f
+    assert C.verdict([fig(bound * 0.9, bound, kind="bound")], True) == "reproduced"
+    assert C.verdict([fig(bound / f / 1.01, bound, kind="bound")], True) == "better"
+    assert C.verdict([fig(0.9, bound, kind="bound")], True) == "direction only"
+    assert fig(None, 1.0).favour() == 0.0  # a subject figure never reached counts as infinitely bad
+    assert fig(None, 1.0, "baseline").favour() == float("inf")
