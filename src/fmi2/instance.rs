@@ -606,6 +606,13 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
+        if !(tc + h).is_finite() {
+            return self.fail(
+                Func::DoStep,
+                Status::Error,
+                format_args!("the step from {tc} with communicationStepSize {h} ends past the largest finite time"),
+            );
+        }
         let (outcome, worst) = self.context_run(|m, ctx| m.do_step(tc, h, ctx));
         match outcome {
             StepOutcome::Completed => {

@@ -1554,3 +1554,13 @@ fn set_debug_logging_categories() {
     assert_eq!(log.len(), 1);
     assert_eq!(log[0].1, Category::StatusDiscard);
 }
+
+#[test]
+fn a_step_ending_past_the_largest_finite_time_is_refused() {
+    let (mut inst, rec) = initialized::<Probe>(false);
+    // 1e308 + 1e308 overflows to inf: the instance would be stuck at t = inf.
+    assert_eq!(inst.do_step(0.0, 1e308), Ok(Status::Ok));
+    assert_eq!(inst.do_step(1e308, 1e308), Err(Status::Error));
+    assert!(take(&rec)[0].2.contains("ends past the largest finite time"));
+    assert_eq!(inst.time(), 1e308);
+}
