@@ -160,3 +160,11 @@ pub fn splice_readme(readme: &str, id: &str, table: &str) -> Option<String> {
     let e = readme[b..].find(&end)? + b;
     Some(format!("{}{}{}", &readme[..b], table, &readme[e..]))
 }
+
+/// `html` with `sections` inserted just before `</body>`.
+pub fn insert_before_body_end(html: &str, sections: &str) -> String {
+    match html.rfind("</body>") {
+        Some(i) => format!("{}{}{}", &html[..i], sections, &html[i..]),
+        None => format!("{html}{sections}"),
+    }
+}

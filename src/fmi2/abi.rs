@@ -184,10 +184,34 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
+// The refusals of [`entry`] live out of line (`cold`), so that the accepted path of every call
+// stays a few straight-line instructions around the call guard.
+
+#[cold]
+#[inline(never)]
+fn invalid_component<M: Model>(func: Func) -> fmi2Status {
+    stderr_note::<M>(func.name(), "NULL or invalid fmi2Component");
+    Status::Error as fmi2Status
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_concurrent(logger: &CLogger, func: Func) -> fmi2Status {
+    let msg = format!(
+        "{}: refused, another call on this instance is still running (concurrent calls on one instance are not allowed)",
+        func.name()
+    );
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        logger.log(Status::Error, Category::StatusError, &msg)
+    }));
+    Status::Error as fmi2Status
+}
+
 /// The one wrapper every instance function goes through (see the module comment).
 ///
 /// SAFETY: `c` as in [`Component::from_ptr`]; `body` must uphold the pointer contracts of the
 /// arguments it converts.
+#[inline(always)]
 unsafe fn entry<M: Model>(
     c: fmi2Component,
     func: Func,
@@ -195,18 +219,10 @@ unsafe fn entry<M: Model>(
 ) -> fmi2Status {
     // SAFETY: forwarded caller contract.
     let Some(comp) = (unsafe { Component::<M>::from_ptr(c) }) else {
-        stderr_note::<M>(func.name(), "NULL or invalid fmi2Component");
-        return Status::Error as fmi2Status;
+        return invalid_component::<M>(func);
     };
     let Some(_guard) = comp.lock() else {
-        let msg = format!(
-            "{}: refused, another call on this instance is still running (concurrent calls on one instance are not allowed)",
-            func.name()
-        );
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            comp.logger.log(Status::Error, Category::StatusError, &msg)
-        }));
-        return Status::Error as fmi2Status;
+        return refuse_concurrent(&comp.logger, func);
     };
     // SAFETY: the guard gives this call exclusive access to `inner`.
     let inner = unsafe { &mut *comp.inner.get() };
@@ -234,26 +250,38 @@ const MAX_ARRAY_BYTES: u64 = if (isize::MAX as u64) < (1u64 << 56) {
 /// A slice from a C array; `n == 0` gives an empty slice whatever the pointer.
 ///
 /// SAFETY: if `ptr` is non-NULL and `n > 0`, it must point to `n` valid `T`.
+#[inline(always)]
 unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
     if n == 0 {
         return Ok(&[]);
     }
-    if ptr.is_null() {
-        return Err(format!("{what} is NULL but nvr = {n}"));
-    }
-    if !(ptr as usize).is_multiple_of(std::mem::align_of::<T>()) {
-        return Err(format!("{what} is not aligned"));
-    }
-    if (n as u64).saturating_mul(std::mem::size_of::<T>().max(1) as u64) > MAX_ARRAY_BYTES {
-        return Err(format!("nvr = {n} is larger than any array can be"));
+    if ptr.is_null()
+        || !(ptr as usize).is_multiple_of(std::mem::align_of::<T>())
+        || (n as u64).saturating_mul(std::mem::size_of::<T>().max(1) as u64) > MAX_ARRAY_BYTES
+    {
+        return Err(bad_slice::<T>(ptr, n, what));
     }
     // SAFETY: non-NULL, aligned, length representable; validity is the caller's contract.
     Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
+/// Why [`slice`] refused `ptr`, `n` (out of line: the accepted path stays small).
+#[cold]
+#[inline(never)]
+fn bad_slice<T>(ptr: *const T, n: usize, what: &str) -> String {
+    if ptr.is_null() {
+        format!("{what} is NULL but nvr = {n}")
+    } else if !(ptr as usize).is_multiple_of(std::mem::align_of::<T>()) {
+        format!("{what} is not aligned")
+    } else {
+        format!("nvr = {n} is larger than any array can be")
+    }
+}
+
 /// Mutable counterpart of [`slice`].
 ///
 /// SAFETY: as [`slice`], and the memory must be writable and not aliased.
+#[inline(always)]
 unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     // SAFETY: same checks as `slice`.
     unsafe { slice(ptr as *const T, n, what)? };
@@ -265,8 +293,18 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut 
 }
 
 /// Fail `func` with `fmi2Error` and `why` unless `r` is Ok.
+#[inline(always)]
 fn arg<T, M: Model>(inst: &mut Instance<M>, func: Func, r: Result<T, String>) -> CallResult<T> {
-    r.or_else(|why| inst.fail(func, Status::Error, format_args!("{why}")))
+    match r {
+        Ok(v) => Ok(v),
+        Err(why) => arg_failed(inst, func, why),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn arg_failed<T, M: Model>(inst: &mut Instance<M>, func: Func, why: String) -> CallResult<T> {
+    inst.fail(func, Status::Error, format_args!("{why}"))
 }
 
 // ----- functions without an instance -----------------------------------------------------------
@@ -873,7 +911,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             let snap = s.inst.deserialize(bytes)?;
             if let Some(existing) = StateBox::<M>::from_ptr(*state) {
                 existing.snap = snap;
-                existing.encoded = None;
+                // Keep the old encoding's buffer for the next one (no allocation per round).
+                if let Some(old) = existing.encoded.take() {
+                    existing.spare = old;
+                }
             } else {
                 *state = StateBox::new(snap).cast();
             }

@@ -108,6 +108,9 @@ impl<M: Model> Instance<M> {
 
     /// Log the reason of a failing call and move to the state the status implies
     /// (`fmi2Error` → error, `fmi2Fatal` → fatal). Returns `Err(status)` for `?`.
+    /// Out of line (`cold`): the accepted path of every call stays small.
+    #[cold]
+    #[inline(never)]
     pub fn fail<T>(
         &mut self,
         func: Func,
@@ -137,17 +140,24 @@ impl<M: Model> Instance<M> {
     }
 
     /// Is `func` allowed in the current phase? Logs and fails with `fmi2Error` if not.
+    #[inline]
     pub fn check(&mut self, func: Func) -> CallResult<()> {
         if func.allowed().contains(self.phase) {
             Ok(())
         } else {
-            let phase = self.phase.name();
-            self.fail(
-                func,
-                Status::Error,
-                format_args!("illegal call in state {phase}"),
-            )
+            self.illegal_call(func)
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn illegal_call(&mut self, func: Func) -> CallResult<()> {
+        let phase = self.phase.name();
+        self.fail(
+            func,
+            Status::Error,
+            format_args!("illegal call in state {phase}"),
+        )
     }
 
     fn context_run<R>(&mut self, f: impl FnOnce(&mut M, &mut StepContext<'_>) -> R) -> (R, Status) {
@@ -284,9 +294,19 @@ impl<M: Model> Instance<M> {
 
     // ----- get / set ------------------------------------------------------------------------
 
+    #[inline(always)]
     fn lookup(&mut self, func: Func, vr: u32, want: BaseType) -> CallResult<&'static Variable<M>> {
         match M::variables().get(vr as usize) {
             Some(v) if v.kind.base_type() == want => Ok(v),
+            _ => self.lookup_failed(func, vr, want),
+        }
+    }
+
+    /// Why [`Instance::lookup`] refused `vr` (out of line).
+    #[cold]
+    #[inline(never)]
+    fn lookup_failed<T>(&mut self, func: Func, vr: u32, want: BaseType) -> CallResult<T> {
+        match M::variables().get(vr as usize) {
             Some(v) => {
                 let (name, ty) = (v.name, v.kind.base_type().name());
                 self.fail(
@@ -310,26 +330,34 @@ impl<M: Model> Instance<M> {
     }
 
     /// In initialization mode outputs follow the inputs and parameters set so far.
+    #[inline(always)]
     fn refresh_outputs(&mut self) -> Status {
         if self.phase == Phase::InitializationMode && self.outputs_stale {
-            match self.model.validate(false) {
-                Ok(()) => {
-                    let time = self.time;
-                    let ((), worst) = self.context_run(|m, ctx| m.initialize(time, ctx));
-                    self.outputs_stale = false;
-                    worst
-                }
-                Err(why) => {
-                    self.log(
-                        Status::Warning,
-                        Category::StatusWarning,
-                        format_args!("outputs not computed yet, parameters inconsistent: {why}"),
-                    );
-                    Status::Warning
-                }
-            }
+            self.recompute_initial_outputs()
         } else {
             Status::Ok
+        }
+    }
+
+    /// The initialization-mode part of [`Instance::refresh_outputs`] (out of line: outputs are
+    /// read far more often after initialization).
+    #[inline(never)]
+    fn recompute_initial_outputs(&mut self) -> Status {
+        match self.model.validate(false) {
+            Ok(()) => {
+                let time = self.time;
+                let ((), worst) = self.context_run(|m, ctx| m.initialize(time, ctx));
+                self.outputs_stale = false;
+                worst
+            }
+            Err(why) => {
+                self.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    format_args!("outputs not computed yet, parameters inconsistent: {why}"),
+                );
+                Status::Warning
+            }
         }
     }
 
@@ -621,20 +649,25 @@ impl<M: Model> Instance<M> {
                 Ok(worst)
             }
             StepOutcome::Discard { message, terminate } => {
-                self.time = tc;
-                self.last_successful_time = tc;
-                self.terminate_requested = terminate;
-                self.phase = Phase::StepFailed;
-                self.log(
-                    Status::Discard,
-                    Category::StatusDiscard,
-                    format_args!(
-                        "fmi2DoStep: step from t = {tc} with h = {h} discarded: {message}"
-                    ),
-                );
-                Ok(Status::Discard)
+                self.step_discarded(tc, h, &message, terminate)
             }
         }
+    }
+
+    /// The model could not complete the step from `tc` (out of line).
+    #[cold]
+    #[inline(never)]
+    fn step_discarded(&mut self, tc: f64, h: f64, message: &str, terminate: bool) -> CallResult {
+        self.time = tc;
+        self.last_successful_time = tc;
+        self.terminate_requested = terminate;
+        self.phase = Phase::StepFailed;
+        self.log(
+            Status::Discard,
+            Category::StatusDiscard,
+            format_args!("fmi2DoStep: step from t = {tc} with h = {h} discarded: {message}"),
+        );
+        Ok(Status::Discard)
     }
 
     fn unsupported_status(&mut self, func: Func, kind: i32) -> CallResult {

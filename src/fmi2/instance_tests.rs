@@ -1561,6 +1561,10 @@ fn a_step_ending_past_the_largest_finite_time_is_refused() {
     // 1e308 + 1e308 overflows to inf: the instance would be stuck at t = inf.
     assert_eq!(inst.do_step(0.0, 1e308), Ok(Status::Ok));
     assert_eq!(inst.do_step(1e308, 1e308), Err(Status::Error));
-    assert!(take(&rec)[0].2.contains("ends past the largest finite time"));
+    assert!(
+        take(&rec)[0]
+            .2
+            .contains("ends past the largest finite time")
+    );
     assert_eq!(inst.time(), 1e308);
 }

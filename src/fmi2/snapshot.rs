@@ -48,24 +48,31 @@ impl StateWriter {
     pub fn new(buf: Vec<u8>) -> Self {
         StateWriter { buf }
     }
+    #[inline(always)]
     pub fn f64(&mut self, v: f64) {
         self.buf.extend_from_slice(&v.to_bits().to_le_bytes());
     }
+    #[inline(always)]
     pub fn i32(&mut self, v: i32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    #[inline(always)]
     pub fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    #[inline(always)]
     pub fn u16(&mut self, v: u16) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
+    #[inline(always)]
     pub fn u8(&mut self, v: u8) {
         self.buf.push(v);
     }
+    #[inline(always)]
     pub fn bool(&mut self, v: bool) {
         self.buf.push(v as u8);
     }
+    #[inline(always)]
     pub fn bytes(&mut self, v: &[u8]) {
         self.u32(v.len() as u32);
         self.buf.extend_from_slice(v);
@@ -85,6 +92,7 @@ impl<'a> StateReader<'a> {
     pub fn new(data: &'a [u8]) -> Self {
         StateReader { data, pos: 0 }
     }
+    #[inline(always)]
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         let end = self.pos.checked_add(n).filter(|&e| e <= self.data.len());
         match end {
@@ -93,33 +101,41 @@ impl<'a> StateReader<'a> {
                 self.pos = end;
                 Ok(s)
             }
-            None => Err(format!(
-                "truncated at byte {} (needed {} more)",
-                self.pos, n
-            )),
+            None => Err(self.truncated(n)),
         }
     }
+    #[cold]
+    #[inline(never)]
+    fn truncated(&self, n: usize) -> String {
+        format!("truncated at byte {} (needed {} more)", self.pos, n)
+    }
+    #[inline(always)]
     pub fn f64(&mut self) -> Result<f64, String> {
         let b = self.take(8)?;
         Ok(f64::from_bits(u64::from_le_bytes(
             b.try_into().expect("8 bytes"),
         )))
     }
+    #[inline(always)]
     pub fn i32(&mut self) -> Result<i32, String> {
         let b = self.take(4)?;
         Ok(i32::from_le_bytes(b.try_into().expect("4 bytes")))
     }
+    #[inline(always)]
     pub fn u32(&mut self) -> Result<u32, String> {
         let b = self.take(4)?;
         Ok(u32::from_le_bytes(b.try_into().expect("4 bytes")))
     }
+    #[inline(always)]
     pub fn u16(&mut self) -> Result<u16, String> {
         let b = self.take(2)?;
         Ok(u16::from_le_bytes(b.try_into().expect("2 bytes")))
     }
+    #[inline(always)]
     pub fn u8(&mut self) -> Result<u8, String> {
         Ok(self.take(1)?[0])
     }
+    #[inline(always)]
     pub fn bool(&mut self) -> Result<bool, String> {
         match self.u8()? {
             0 => Ok(false),
@@ -127,6 +143,7 @@ impl<'a> StateReader<'a> {
             b => Err(format!("invalid boolean byte {b}")),
         }
     }
+    #[inline(always)]
     pub fn bytes(&mut self) -> Result<&'a [u8], String> {
         let n = self.u32()? as usize;
         self.take(n)

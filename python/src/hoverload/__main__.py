@@ -3,6 +3,7 @@
     python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python --out DIR
     python -m hoverload report [--plant fmu|python] [--out out]
     python -m hoverload demo ...            (alias of report, what `cargo fmu demo` runs)
+    python -m hoverload bench [--rounds N] [--duration S]   (harness cost vs fmpy's call floor)
 
 ``run`` flies one scenario with one law and writes its CSV and JSON; ``report`` flies every
 scenario of SPEC section 4 with both laws (1 ms, and 10 ms where the sampling matters), writes the
@@ -60,6 +61,14 @@ def _parser() -> argparse.ArgumentParser:
         rep.add_argument("--only-1ms", action="store_true", help="skip the 10 ms runs")
         rep.add_argument("--no-csv", action="store_true", help="do not write the per-run CSV/JSON files")
         _common(rep)
+    bench = sub.add_parser("bench", help="time S2 through the harness against fmpy's call floor (BENCHMARKS.md)")
+    bench.add_argument("--rounds", type=int, default=25, help="interleaved rounds of floor and closed loop (default 25)")
+    bench.add_argument("--duration", type=float, default=3.0,
+                       help="seconds of S2 flown per round, at 1 ms (default 3; 60 flies all of S2)")
+    bench.add_argument("--probe-fmu", type=Path, default=None,
+                       help="the trivial FMU of the floor (default: `cargo fmu probe-fmu` builds target/fmu/test/Probe.fmu)")
+    bench.add_argument("--fmu", type=Path, default=DEFAULT_FMU, help=f"controller FMU (default {DEFAULT_FMU})")
+    bench.add_argument("--plant-fmu", type=Path, default=DEFAULT_PLANT_FMU, help=f"plant FMU (default {DEFAULT_PLANT_FMU})")
     return parser
 
 
@@ -189,12 +198,30 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    if args.rounds < 1 or not args.duration > 0:
+        raise UsageError("--rounds must be >= 1 and --duration > 0")
+    for kind, path in (("controller", args.fmu), ("plant", args.plant_fmu)):
+        if not path.is_file():
+            raise _fmu_missing(kind, path)
+    if args.probe_fmu is not None and not args.probe_fmu.is_file():
+        raise UsageError(f"Probe FMU not found at {args.probe_fmu} (`cargo fmu probe-fmu` writes target/fmu/test/Probe.fmu)")
+    from .bench import format_result, run_bench
+
+    result = run_bench(rounds=args.rounds, duration=args.duration, probe_fmu=args.probe_fmu,
+                       controller_fmu=args.fmu, plant_fmu=args.plant_fmu)
+    print(format_result(result))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
     args = _parser().parse_args(argv)
     try:
         if args.command == "run":
             return _cmd_run(args)
+        if args.command == "bench":
+            return _cmd_bench(args)
         return _cmd_report(args)
     except UsageError as exc:
         print(f"error: {exc}", file=sys.stderr)

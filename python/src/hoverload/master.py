@@ -294,6 +294,23 @@ class PlantFMU(FMUInstance):
         if status > 1:
             raise _StepFailure(self, "fmi2GetReal", status)
 
+    def stepper(self) -> Callable[[float, float, float, float], None]:
+        """:meth:`advance` as a closure over the ctypes functions and arrays (the same three calls
+        on the same arrays), which the master calls once per step: no attribute look-ups."""
+        c, set_, step_, get_ = self._c, self._set, self._step, self._get
+        thrust_vr, thrust_in, out_vr, out = self._thrust_vr, self._thrust, self._out_vr, self._out
+
+        def advance(tc: float, h: float, t_next: float, thrust: float) -> None:
+            thrust_in[0] = thrust
+            if (status := set_(c, thrust_vr, 1, thrust_in)) > 1:
+                raise _StepFailure(self, "fmi2SetReal", status)
+            if (status := step_(c, tc, h, 1)) > 1:
+                raise _StepFailure(self, "fmi2DoStep", status)
+            if (status := get_(c, out_vr, 7, out)) > 1:
+                raise _StepFailure(self, "fmi2GetReal", status)
+
+        return advance
+
     def describe(self) -> str:
         return f"QuadrotorPlant FMU {self.path} (GUID {self.model_description.guid})"
 
@@ -359,6 +376,10 @@ class PythonPlant:
         out[4] = plant.disturbance(t)
         out[5] = plant.phi
         out[6] = plant.theta
+
+    def stepper(self) -> Callable[[float, float, float, float], None]:
+        """What the master calls per step: :meth:`advance`."""
+        return self.advance
 
     def describe(self) -> str:
         return "pure-Python plant (hoverload.plant, RK4)"
@@ -605,7 +626,7 @@ def fly(
             pl.initialize(pparams, row[i_thrust], plant_out, 0.0, t_end)
         else:
             pl.initialize(None, row[i_thrust], plant_out)
-        advance = pl.advance
+        advance = pl.stepper()
 
         # ---- the loop
         k = 0

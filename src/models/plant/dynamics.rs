@@ -218,8 +218,45 @@ fn acting_thrust(y: &State, inp: &Inputs, p: &Params) -> f64 {
 /// T'      = (clamp(thrust) - T)/motor_tau     (T = clamp(thrust) when motor_tau = 0)
 /// ```
 pub fn derivative(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
+    derivative_with(&mut Rotations::default(), t, y, m, inp, p)
+}
+
+/// The rotation matrix of the last angles asked for: the stages of an RK4 sub-step (and the
+/// sub-steps of a step) often share the attitude (always while hovering without torques), and
+/// R costs three sin_cos. A hit returns the matrix computed from bit-identical angles, so the
+/// result is exactly what [`rotation`] would return.
+#[derive(Default)]
+pub struct Rotations {
+    last: Option<([u64; 3], Rotation3<f64>)>,
+}
+
+impl Rotations {
+    /// R(phi, theta, psi), computed only when the angles differ from the last call's.
+    #[inline]
+    pub fn get(&mut self, phi: f64, theta: f64, psi: f64) -> &Rotation3<f64> {
+        let key = [phi.to_bits(), theta.to_bits(), psi.to_bits()];
+        if self.last.as_ref().is_some_and(|(k, _)| *k != key) {
+            self.last = None;
+        }
+        &self
+            .last
+            .get_or_insert_with(|| (key, rotation(phi, theta, psi)))
+            .1
+    }
+}
+
+/// [`derivative`] with the rotation matrix taken from (and kept in) `rot`.
+#[inline]
+pub fn derivative_with(
+    rot: &mut Rotations,
+    t: f64,
+    y: &State,
+    m: f64,
+    inp: &Inputs,
+    p: &Params,
+) -> State {
     let thrust = acting_thrust(y, inp, p);
-    let f = rotation(y[PHI], y[THETA], y[PSI]) * Vector3::new(0.0, 0.0, thrust);
+    let f = rot.get(y[PHI], y[THETA], y[PSI]) * Vector3::new(0.0, 0.0, thrust);
     let d = disturbance(t, p, inp.d_ext);
     let (wx, wy, wz) = (y[WX], y[WY], y[WZ]);
     let mut dy = [0.0; N];
@@ -261,26 +298,39 @@ pub fn resting(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> bool {
 /// would end the sub-step below the ground stops on it (inelastic touch-down). The ground acts
 /// on the vertical channel only; x, y and the attitude are integrated as in free flight.
 pub fn rk4_substep(t: f64, dt: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
+    rk4_substep_with(&mut Rotations::default(), t, dt, y, m, inp, p)
+}
+
+/// [`rk4_substep`] with the rotation matrices shared through `rot` (same result).
+pub fn rk4_substep_with(
+    rot: &mut Rotations,
+    t: f64,
+    dt: f64,
+    y: &State,
+    m: f64,
+    inp: &Inputs,
+    p: &Params,
+) -> State {
     let rest = resting(t, y, m, inp, p);
     let half = 0.5 * dt;
     let th = t + half;
     let t1 = t + dt;
-    let k1 = derivative(t, y, m, inp, p);
+    let k1 = derivative_with(rot, t, y, m, inp, p);
     let mut y2 = [0.0; N];
     for i in 0..N {
         y2[i] = y[i] + half * k1[i];
     }
-    let k2 = derivative(th, &y2, m, inp, p);
+    let k2 = derivative_with(rot, th, &y2, m, inp, p);
     let mut y3 = [0.0; N];
     for i in 0..N {
         y3[i] = y[i] + half * k2[i];
     }
-    let k3 = derivative(th, &y3, m, inp, p);
+    let k3 = derivative_with(rot, th, &y3, m, inp, p);
     let mut y4 = [0.0; N];
     for i in 0..N {
         y4[i] = y[i] + dt * k3[i];
     }
-    let k4 = derivative(t1, &y4, m, inp, p);
+    let k4 = derivative_with(rot, t1, &y4, m, inp, p);
     let mut out = [0.0; N];
     for i in 0..N {
         out[i] = y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -380,6 +430,7 @@ pub fn advance(
         return Err(StepError::TooLong { substeps: planned });
     }
     let mut total = 0;
+    let mut rot = Rotations::default();
     for w in pts[..n_pts].windows(2) {
         let (a, b) = (w[0], w[1]);
         let span = b - a;
@@ -394,7 +445,7 @@ pub fn advance(
         let dt = span / n as f64;
         for i in 0..n {
             let t = a + i as f64 * dt;
-            y = rk4_substep(t, dt, &y, m, inp, p);
+            y = rk4_substep_with(&mut rot, t, dt, &y, m, inp, p);
         }
         total += n;
     }

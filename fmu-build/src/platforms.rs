@@ -1,0 +1,439 @@
+//! The platforms the FMU binaries are built for, the tools each needs, and the checks every
+//! built binary must pass before it is packaged.
+//!
+//! * `linux64`: `x86_64-unknown-linux-gnu`. Shipped from `cargo-zigbuild` (zig as the linker,
+//!   against glibc 2.17 stubs) when it is available, so the `.so` loads on any glibc >= 2.17;
+//!   otherwise from plain cargo, with a warning, and then it needs the build machine's glibc.
+//!   The plain cargo build is made in every case: the workspace's C-ABI tests load it
+//!   (`target/release/lib<id>.so`).
+//! * `win64`: `x86_64-pc-windows-gnu`, cross-linked with Debian's MinGW-w64
+//!   (`x86_64-w64-mingw32-gcc`, set as the linker in `.cargo/config.toml`). Built by
+//!   `cargo fmu build` whenever the Rust target and the linker are installed; asked for with
+//!   `--platforms linux64,win64` it is an error when one is missing.
+
+use object::read::elf::{ElfFile64, Sym};
+use object::{Endianness, Object, SymbolIndex, elf};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub const LINUX64_TRIPLE: &str = "x86_64-unknown-linux-gnu";
+pub const WIN64_TRIPLE: &str = "x86_64-pc-windows-gnu";
+/// The cross linker for win64 and the Debian package that has it.
+pub const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+pub const MINGW_DEBIAN_PACKAGE: &str = "gcc-mingw-w64-x86-64";
+/// The oldest glibc the shipped linux64 binaries load on.
+pub const GLIBC_FLOOR: (u32, u32) = (2, 17);
+/// cargo-zigbuild's target: the triple with the glibc version to link against.
+pub const ZIG_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// DLLs a win64 binary may import: they ship with every Windows 10 and later (the oldest
+/// Windows Rust's x86_64-pc-windows-gnu standard library supports), so the DLL needs nothing
+/// installed beside it. Compared case-insensitively; `api-ms-win-core-*` are API sets that
+/// Windows resolves to its own system DLLs.
+/// * `KERNEL32.dll`: the Win32 base API (heap, files, TLS, critical sections, unwinding:
+///   RtlCaptureContext / RtlVirtualUnwind / RaiseException for Rust panics caught at the ABI);
+/// * `msvcrt.dll`: the C runtime MinGW-w64 links against (memcpy, calloc, sin, ...);
+/// * `ntdll.dll`: NtWriteFile, RtlNtStatusToDosError (Rust's stderr writer);
+/// * `api-ms-win-core-synch-l1-2-0.dll`: WaitOnAddress / WakeByAddress* (Rust's Mutex, Once);
+/// * `bcryptprimitives.dll` (ProcessPrng), `bcrypt.dll`, `advapi32.dll`, `userenv.dll`,
+///   `ws2_32.dll`: other system DLLs Rust's std imports for features the models do not use
+///   today (random hash seeds, the environment, sockets): allowed, so that a std upgrade that
+///   pulls one in does not break the build, but the test lists exactly what is imported now.
+///
+/// Anything else — `libgcc_s_seh-1.dll`, `libwinpthread-1.dll`, `libstdc++-6.dll`, any
+/// MinGW runtime DLL — fails the build: it would have to be shipped beside the FMU.
+pub const WIN64_ALLOWED_IMPORTS: &[&str] = &[
+    "kernel32.dll",
+    "msvcrt.dll",
+    "ntdll.dll",
+    "bcryptprimitives.dll",
+    "bcrypt.dll",
+    "advapi32.dll",
+    "userenv.dll",
+    "ws2_32.dll",
+];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Platform {
+    Linux64,
+    Win64,
+}
+
+impl Platform {
+    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+
+    /// The FMI 2.0 platform folder name under `binaries/`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Platform> {
+        Platform::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The binary's file name for model identifier `id`.
+    pub fn file_name(self, id: &str) -> String {
+        match self {
+            Platform::Linux64 => format!("{id}.so"),
+            Platform::Win64 => format!("{id}.dll"),
+        }
+    }
+
+    /// The binary's path inside the FMU.
+    pub fn archive_path(self, id: &str) -> String {
+        format!("binaries/{}/{}", self.name(), self.file_name(id))
+    }
+}
+
+/// The first `name` on `PATH` that is a file.
+pub fn which(name: &str) -> Option<PathBuf> {
+    which_in(&std::env::var_os("PATH")?, name)
+}
+
+/// The first `name` in the folders of `path` (a `PATH`-style list) that is a file.
+pub fn which_in(path: &std::ffi::OsStr, name: &str) -> Option<PathBuf> {
+    std::env::split_paths(path)
+        .map(|dir| dir.join(name))
+        .find(|candidate| candidate.is_file())
+}
+
+/// The Rust sysroot of the toolchain cargo uses.
+pub fn rust_sysroot() -> Option<PathBuf> {
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let out = Command::new(rustc)
+        .args(["--print", "sysroot"])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+/// What win64 lacks, given the Rust sysroot and a `PATH`: one message per missing piece,
+/// naming how to install it.
+pub fn win64_missing(sysroot: Option<&Path>, path: &std::ffi::OsStr) -> Vec<String> {
+    let mut missing = Vec::new();
+    let has_target = sysroot
+        .map(|s| {
+            s.join("lib/rustlib")
+                .join(WIN64_TRIPLE)
+                .join("lib")
+                .is_dir()
+        })
+        .unwrap_or(false);
+    if !has_target {
+        missing.push(format!(
+            "the Rust target {WIN64_TRIPLE} is not installed (rustup target add {WIN64_TRIPLE})"
+        ));
+    }
+    if which_in(path, MINGW_GCC).is_none() {
+        missing.push(format!(
+            "the linker {MINGW_GCC} is not on PATH (Debian package {MINGW_DEBIAN_PACKAGE}: apt-get install {MINGW_DEBIAN_PACKAGE})"
+        ));
+    }
+    missing
+}
+
+/// `Ok` when win64 can be built here, else what is missing and how to install it.
+pub fn win64_toolchain() -> Result<(), String> {
+    let missing = win64_missing(
+        rust_sysroot().as_deref(),
+        &std::env::var_os("PATH").unwrap_or_default(),
+    );
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("win64 cannot be built: {}", missing.join("; ")))
+    }
+}
+
+/// A usable cargo-zigbuild: the executable and the environment to run it in.
+#[derive(Debug, Clone)]
+pub struct Zigbuild {
+    pub exe: PathBuf,
+    /// `PATH` with the folder of `exe` first (so that cargo-zigbuild finds its zig).
+    pub path: OsString,
+    /// The Python with the `ziglang` package, when zig comes from PyPI.
+    pub python: Option<PathBuf>,
+    /// `cargo-zigbuild --version` and zig's version, for the build log.
+    pub versions: String,
+}
+
+impl Zigbuild {
+    /// `cargo-zigbuild zigbuild` with the environment set.
+    pub fn command(&self) -> Command {
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg("zigbuild").env("PATH", &self.path);
+        if let Some(py) = &self.python {
+            cmd.env("CARGO_ZIGBUILD_PYTHON_PATH", py);
+        }
+        cmd
+    }
+}
+
+fn first_line(cmd: &mut Command) -> Option<String> {
+    let out = cmd.output().ok()?;
+    out.status.success().then(|| {
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .next()
+            .unwrap_or("")
+            .trim()
+            .to_owned()
+    })
+}
+
+/// cargo-zigbuild from `PATH` or from the project's `.venv` (PyPI packages `cargo-zigbuild`
+/// and `ziglang`, pinned in `python/requirements.txt`), with a zig it can run; `Err` says why
+/// there is none.
+pub fn zigbuild(root: &Path) -> Result<Zigbuild, String> {
+    let venv_bin = root.join(".venv/bin");
+    let candidates = [
+        which("cargo-zigbuild"),
+        Some(venv_bin.join("cargo-zigbuild")),
+    ];
+    let Some(exe) = candidates.into_iter().flatten().find(|p| p.is_file()) else {
+        return Err(
+            "cargo-zigbuild not found on PATH or in .venv (pip install -r python/requirements.txt has it)"
+                .into(),
+        );
+    };
+    let dir = exe.parent().expect("a file has a folder").to_path_buf();
+    let old = std::env::var_os("PATH").unwrap_or_default();
+    let path =
+        std::env::join_paths(std::iter::once(dir.clone()).chain(std::env::split_paths(&old)))
+            .map_err(|e| format!("PATH: {e}"))?;
+    let python = ["python3", "python"]
+        .iter()
+        .map(|n| dir.join(n))
+        .find(|p| p.is_file());
+    let zig_version = first_line(Command::new("zig").arg("version").env("PATH", &path))
+        .or_else(|| {
+            python.as_ref().and_then(|py| {
+                first_line(Command::new(py).args(["-m", "ziglang", "version"]))
+            })
+        })
+        .ok_or_else(|| {
+            format!(
+                "{} found, but no zig (neither `zig` on PATH nor the Python package ziglang beside it)",
+                exe.display()
+            )
+        })?;
+    let own = first_line(Command::new(&exe).arg("--version").env("PATH", &path))
+        .ok_or_else(|| format!("{} --version failed", exe.display()))?;
+    Ok(Zigbuild {
+        exe,
+        path,
+        python,
+        versions: format!("{own}, zig {zig_version}"),
+    })
+}
+
+/// Which tool made a linux64 binary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Linux64Builder {
+    Zigbuild,
+    Cargo,
+}
+
+/// The folder cargo writes release binaries to for a platform and builder.
+pub fn release_dir(root: &Path, platform: Platform, builder: Linux64Builder) -> PathBuf {
+    match (platform, builder) {
+        (Platform::Linux64, Linux64Builder::Zigbuild) => {
+            root.join("target").join(LINUX64_TRIPLE).join("release")
+        }
+        (Platform::Linux64, Linux64Builder::Cargo) => root.join("target/release"),
+        (Platform::Win64, _) => root.join("target").join(WIN64_TRIPLE).join("release"),
+    }
+}
+
+/// The file cargo writes for the cdylib of model `id`.
+pub fn built_binary(root: &Path, platform: Platform, builder: Linux64Builder, id: &str) -> PathBuf {
+    let name = match platform {
+        Platform::Linux64 => format!("lib{id}.so"),
+        Platform::Win64 => format!("{id}.dll"),
+    };
+    release_dir(root, platform, builder).join(name)
+}
+
+// ----- checks of built binaries ----------------------------------------------------------------
+
+/// The DLLs a PE binary imports, with the functions imported from each, in file order.
+pub fn pe_imports(binary: &[u8]) -> Result<Vec<(String, Vec<String>)>, String> {
+    let file = object::File::parse(binary).map_err(|e| format!("not an object file: {e}"))?;
+    if file.format() != object::BinaryFormat::Pe {
+        return Err("not a PE binary".into());
+    }
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for import in file
+        .imports()
+        .map_err(|e| format!("reading imports: {e}"))?
+    {
+        let lib = String::from_utf8_lossy(import.library()).into_owned();
+        let name = String::from_utf8_lossy(import.name()).into_owned();
+        match out.iter_mut().find(|(l, _)| *l == lib) {
+            Some((_, names)) => names.push(name),
+            None => out.push((lib, vec![name])),
+        }
+    }
+    Ok(out)
+}
+
+/// Whether a win64 binary may import `dll` (see [`WIN64_ALLOWED_IMPORTS`]).
+pub fn is_allowed_win64_import(dll: &str) -> bool {
+    let lower = dll.to_ascii_lowercase();
+    lower.starts_with("api-ms-win-core-") || WIN64_ALLOWED_IMPORTS.contains(&lower.as_str())
+}
+
+/// `Ok` when a win64 binary imports only system DLLs.
+pub fn check_win64_imports(binary: &[u8]) -> Result<(), String> {
+    let imports = pe_imports(binary)?;
+    let bad: Vec<&str> = imports
+        .iter()
+        .map(|(l, _)| l.as_str())
+        .filter(|l| !is_allowed_win64_import(l))
+        .collect();
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "imports DLLs that are not part of Windows: {bad:?} (link them statically)"
+        ))
+    }
+}
+
+/// What an ELF shared library needs from the libraries it links: (library, version) of every
+/// `.gnu.version_r` entry, e.g. ("libc.so.6", "GLIBC_2.14").
+pub fn elf_version_requirements(binary: &[u8]) -> Result<Vec<(String, String)>, String> {
+    let elf = ElfFile64::<Endianness>::parse(binary).map_err(|e| format!("not ELF64: {e}"))?;
+    let endian = elf.endian();
+    let mut out = Vec::new();
+    let sections = elf.elf_section_table();
+    if let Some((mut needs, link)) = sections
+        .gnu_verneed(endian, binary)
+        .map_err(|e| format!(".gnu.version_r: {e}"))?
+    {
+        let strings = sections
+            .strings(endian, binary, link)
+            .map_err(|e| format!(".gnu.version_r strings: {e}"))?;
+        while let Some((need, mut auxes)) =
+            needs.next().map_err(|e| format!(".gnu.version_r: {e}"))?
+        {
+            let file = need
+                .file(endian, strings)
+                .map_err(|e| format!(".gnu.version_r file: {e}"))?;
+            while let Some(aux) = auxes.next().map_err(|e| format!(".gnu.version_r: {e}"))? {
+                let name = aux
+                    .name(endian, strings)
+                    .map_err(|e| format!(".gnu.version_r name: {e}"))?;
+                out.push((
+                    String::from_utf8_lossy(file).into_owned(),
+                    String::from_utf8_lossy(name).into_owned(),
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The undefined dynamic symbols of an ELF shared library: (name, version or "", weak).
+pub fn elf_undefined_symbols(binary: &[u8]) -> Result<Vec<(String, String, bool)>, String> {
+    let elf = ElfFile64::<Endianness>::parse(binary).map_err(|e| format!("not ELF64: {e}"))?;
+    let endian = elf.endian();
+    let sections = elf.elf_section_table();
+    let versions = sections
+        .versions(endian, binary)
+        .map_err(|e| format!("symbol versions: {e}"))?;
+    let symbols = sections
+        .symbols(endian, binary, elf::SHT_DYNSYM)
+        .map_err(|e| format!(".dynsym: {e}"))?;
+    let mut out = Vec::new();
+    for (i, sym) in symbols.iter().enumerate().skip(1) {
+        if sym.st_shndx(endian) != elf::SHN_UNDEF {
+            continue;
+        }
+        let name = sym
+            .name(endian, symbols.strings())
+            .map_err(|e| format!(".dynsym name: {e}"))?;
+        let version = match &versions {
+            Some(v) => v
+                .version(v.version_index(endian, SymbolIndex(i)))
+                .map_err(|e| format!("symbol version: {e}"))?
+                .map(|v| String::from_utf8_lossy(v.name()).into_owned())
+                .unwrap_or_default(),
+            None => String::new(),
+        };
+        out.push((
+            String::from_utf8_lossy(name).into_owned(),
+            version,
+            sym.st_bind() == elf::STB_WEAK,
+        ));
+    }
+    Ok(out)
+}
+
+/// "GLIBC_2.17" -> (2, 17); `None` for other version names.
+pub fn glibc_version(name: &str) -> Option<(u32, u32)> {
+    let rest = name.strip_prefix("GLIBC_")?;
+    let mut parts = rest.split('.');
+    let major = parts.next()?.parse().ok()?;
+    let minor = parts.next().map_or(Some(0), |m| m.parse().ok())?;
+    Some((major, minor))
+}
+
+/// The newest glibc version an ELF binary requires.
+pub fn newest_glibc(binary: &[u8]) -> Result<Option<(u32, u32)>, String> {
+    Ok(elf_version_requirements(binary)?
+        .iter()
+        .filter_map(|(_, v)| glibc_version(v))
+        .max())
+}
+
+/// `Ok` when the binary loads on glibc [`GLIBC_FLOOR`]: no version requirement above it and
+/// no strong undefined symbol without a version (that would bind to whatever the running
+/// glibc has, or fail to load where it has none).
+pub fn check_glibc_floor(binary: &[u8]) -> Result<(), String> {
+    let too_new: Vec<String> = elf_version_requirements(binary)?
+        .into_iter()
+        .filter(|(_, v)| glibc_version(v).is_some_and(|g| g > GLIBC_FLOOR))
+        .map(|(l, v)| format!("{v} ({l})"))
+        .collect();
+    let unversioned: Vec<String> = elf_undefined_symbols(binary)?
+        .into_iter()
+        .filter(|(_, version, weak)| version.is_empty() && !weak)
+        .map(|(n, _, _)| n)
+        .collect();
+    if too_new.is_empty() && unversioned.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "needs more than glibc {}.{}: versions {too_new:?}, unversioned strong imports {unversioned:?}",
+            GLIBC_FLOOR.0, GLIBC_FLOOR.1
+        ))
+    }
+}
+
+/// Every check a binary of `platform` must pass to be shipped (exports, imports, glibc floor
+/// for a zigbuild linux64 binary). Returns warnings that do not stop the build.
+pub fn check_binary(
+    binary: &[u8],
+    platform: Platform,
+    builder: Linux64Builder,
+) -> Result<Vec<String>, String> {
+    crate::symbols::check_exports(binary)?;
+    let mut warnings = Vec::new();
+    match (platform, builder) {
+        (Platform::Win64, _) => check_win64_imports(binary)?,
+        (Platform::Linux64, Linux64Builder::Zigbuild) => check_glibc_floor(binary)?,
+        (Platform::Linux64, Linux64Builder::Cargo) => {
+            if let Err(e) = check_glibc_floor(binary) {
+                warnings.push(e);
+            }
+        }
+    }
+    Ok(warnings)
+}

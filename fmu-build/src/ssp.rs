@@ -1,0 +1,301 @@
+//! `target/fmu/ClosedLoop.ssp`: the closed loop of the two FMUs as an SSP 1.0 package
+//! (System Structure and Parameterization): `SystemStructure.ssd` with both FMUs as
+//! components, their connections and a binding to the parameter set of scenario S2
+//! (`resources/S2.ssv`), and the FMUs themselves under `resources/`.
+//!
+//! The controller's reference `z_ref` is an input of the FMU; it is given its constant 5 m as a
+//! start value through the parameter binding (SSP 1.0 allows bindings for inputs: "start values
+//! of other variables ... causality = input"), and it has no connector, so no master overwrites
+//! it with an unconnected connector's value.
+
+use crate::description::real;
+use crate::package::{self, Entry};
+use crate::units;
+use hoverload::fmi2::Model;
+use hoverload::fmi2::variables::Kind;
+use hoverload::models::controller::AltitudeController;
+use hoverload::models::plant::QuadrotorPlant;
+use quick_xml::Writer;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use std::io::Cursor;
+
+const SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+const SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+
+/// Component names in the system.
+pub const CONTROLLER: &str = "controller";
+pub const PLANT: &str = "plant";
+
+/// (from element, from connector, to element, to connector).
+pub const CONNECTIONS: &[(&str, &str, &str, &str)] = &[
+    (PLANT, "z", CONTROLLER, "z"),
+    (PLANT, "vz", CONTROLLER, "vz"),
+    (PLANT, "phi", CONTROLLER, "phi"),
+    (PLANT, "theta", CONTROLLER, "theta"),
+    (CONTROLLER, "thrust", PLANT, "thrust"),
+];
+
+/// Connectors of each component: the connected variables and the outputs worth recording.
+const CONTROLLER_CONNECTORS: &[&str] = &[
+    "z", "vz", "phi", "theta", "thrust", "m_hat", "d_hat", "s", "e",
+];
+const PLANT_CONNECTORS: &[&str] = &["thrust", "z", "vz", "az", "phi", "theta", "mass", "d"];
+
+/// Scenario S2 (SPEC section 4): (component, variable, value). The controller's law is its
+/// default (lrsmc) and is not bound.
+pub const S2_PARAMETERS: &[(&str, &str, f64)] = &[
+    (CONTROLLER, "z_ref", 5.0),
+    (CONTROLLER, "m_hat_start", 2.0),
+    (PLANT, "m_start", 2.0),
+    (PLANT, "z_start", 5.0),
+    (PLANT, "load_time_1", 20.0),
+    (PLANT, "load_delta_1", 1.0),
+    (PLANT, "load_time_2", 40.0),
+    (PLANT, "load_delta_2", -0.5),
+];
+
+struct Xml {
+    w: Writer<Cursor<Vec<u8>>>,
+}
+
+impl Xml {
+    fn new() -> Xml {
+        let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+            .expect("write to memory");
+        Xml { w }
+    }
+    fn start(name: &str, attrs: &[(&str, &str)]) -> BytesStart<'static> {
+        let mut e = BytesStart::new(name.to_owned());
+        for (k, v) in attrs {
+            e.push_attribute((*k, *v));
+        }
+        e
+    }
+    fn open(&mut self, name: &str, attrs: &[(&str, &str)]) {
+        self.w
+            .write_event(Event::Start(Self::start(name, attrs)))
+            .expect("write to memory");
+    }
+    fn empty(&mut self, name: &str, attrs: &[(&str, &str)]) {
+        self.w
+            .write_event(Event::Empty(Self::start(name, attrs)))
+            .expect("write to memory");
+    }
+    fn close(&mut self, name: &str) {
+        self.w
+            .write_event(Event::End(BytesEnd::new(name.to_owned())))
+            .expect("write to memory");
+    }
+    fn finish(self) -> Vec<u8> {
+        let mut out = self.w.into_inner().into_inner();
+        out.push(b'\n');
+        out
+    }
+}
+
+/// (kind, SSP type element, unit) of a variable of model `M`.
+fn connector_of<M: Model>(name: &str) -> (&'static str, &'static str, &'static str) {
+    let v = M::variables()
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{} has no variable {name}", M::INFO.model_identifier));
+    let kind = v.causality.name();
+    match &v.kind {
+        Kind::Real { unit, .. } => (kind, "ssc:Real", unit),
+        Kind::Integer { .. } => (kind, "ssc:Integer", ""),
+        Kind::Boolean { .. } => (kind, "ssc:Boolean", ""),
+        Kind::String { .. } => (kind, "ssc:String", ""),
+        Kind::Enumeration { .. } => (kind, "ssc:Integer", ""),
+    }
+}
+
+fn unit_of(component: &str, name: &str) -> &'static str {
+    if component == CONTROLLER {
+        connector_of::<AltitudeController>(name).2
+    } else {
+        connector_of::<QuadrotorPlant>(name).2
+    }
+}
+
+fn units_element(x: &mut Xml, prefix: &str, used: &[&str]) {
+    x.open(&format!("{prefix}:Units"), &[]);
+    for unit in used {
+        x.open("ssc:Unit", &[("name", unit)]);
+        let mut attrs: Vec<(&str, String)> = Vec::new();
+        if let Some(Some([kg, m, s, rad])) = units::lookup(unit) {
+            for (k, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+                if e != 0 {
+                    attrs.push((k, e.to_string()));
+                }
+            }
+        }
+        let attrs: Vec<(&str, &str)> = attrs.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        x.empty("ssc:BaseUnit", &attrs);
+        x.close("ssc:Unit");
+    }
+    x.close(&format!("{prefix}:Units"));
+}
+
+fn component<M: Model>(x: &mut Xml, name: &str, connectors: &[&str]) {
+    let source = format!("resources/{}.fmu", M::INFO.model_identifier);
+    x.open(
+        "ssd:Component",
+        &[
+            ("name", name),
+            ("type", "application/x-fmu-sharedlibrary"),
+            ("source", &source),
+            ("description", M::INFO.model_name),
+        ],
+    );
+    x.open("ssd:Connectors", &[]);
+    for c in connectors {
+        let (kind, ty, unit) = connector_of::<M>(c);
+        x.open("ssd:Connector", &[("name", c), ("kind", kind)]);
+        if unit.is_empty() {
+            x.empty(ty, &[]);
+        } else {
+            x.empty(ty, &[("unit", unit)]);
+        }
+        x.close("ssd:Connector");
+    }
+    x.close("ssd:Connectors");
+    x.close("ssd:Component");
+}
+
+fn used_units(units: impl Iterator<Item = &'static str>) -> Vec<&'static str> {
+    let mut used: Vec<&str> = Vec::new();
+    for u in units.filter(|u| !u.is_empty()) {
+        if !used.contains(&u) {
+            used.push(u);
+        }
+    }
+    used
+}
+
+/// `SystemStructure.ssd`.
+pub fn system_structure() -> String {
+    let mut x = Xml::new();
+    let generation_tool = format!("Hoverload fmu-build {}", env!("CARGO_PKG_VERSION"));
+    x.open(
+        "ssd:SystemStructureDescription",
+        &[
+            ("xmlns:ssc", SSC),
+            ("xmlns:ssd", SSD),
+            ("xmlns:ssv", SSV),
+            ("version", "1.0"),
+            ("name", "ClosedLoop"),
+            ("generationTool", &generation_tool),
+        ],
+    );
+    x.open(
+        "ssd:System",
+        &[(
+            "name",
+            "ClosedLoop",
+        ), (
+            "description",
+            "Quadrotor altitude loop: AltitudeController (LR-SMC) closing the loop around QuadrotorPlant, parameterised for scenario S2 (hover at 5 m, +1 kg at 20 s, -0.5 kg at 40 s)",
+        )],
+    );
+    x.open("ssd:ParameterBindings", &[]);
+    x.empty(
+        "ssd:ParameterBinding",
+        &[
+            ("type", "application/x-ssp-parameter-set"),
+            ("source", "resources/S2.ssv"),
+        ],
+    );
+    x.close("ssd:ParameterBindings");
+    x.open("ssd:Elements", &[]);
+    component::<AltitudeController>(&mut x, CONTROLLER, CONTROLLER_CONNECTORS);
+    component::<QuadrotorPlant>(&mut x, PLANT, PLANT_CONNECTORS);
+    x.close("ssd:Elements");
+    x.open("ssd:Connections", &[]);
+    for (a, ac, b, bc) in CONNECTIONS {
+        x.empty(
+            "ssd:Connection",
+            &[
+                ("startElement", a),
+                ("startConnector", ac),
+                ("endElement", b),
+                ("endConnector", bc),
+            ],
+        );
+    }
+    x.close("ssd:Connections");
+    x.close("ssd:System");
+    let units = used_units(
+        CONTROLLER_CONNECTORS
+            .iter()
+            .map(|c| unit_of(CONTROLLER, c))
+            .chain(PLANT_CONNECTORS.iter().map(|c| unit_of(PLANT, c))),
+    );
+    units_element(&mut x, "ssd", &units);
+    x.empty(
+        "ssd:DefaultExperiment",
+        &[("startTime", "0"), ("stopTime", "60")],
+    );
+    x.close("ssd:SystemStructureDescription");
+    String::from_utf8(x.finish()).expect("UTF-8")
+}
+
+/// `resources/S2.ssv`: the parameter set of scenario S2, names relative to the system.
+pub fn s2_parameter_set() -> String {
+    let mut x = Xml::new();
+    x.open(
+        "ssv:ParameterSet",
+        &[
+            ("xmlns:ssc", SSC),
+            ("xmlns:ssv", SSV),
+            ("version", "1.0"),
+            ("name", "S2"),
+        ],
+    );
+    x.open("ssv:Parameters", &[]);
+    for (component, name, value) in S2_PARAMETERS {
+        let full = format!("{component}.{name}");
+        let value = real(*value);
+        x.open("ssv:Parameter", &[("name", &full)]);
+        x.empty(
+            "ssv:Real",
+            &[("value", &value), ("unit", unit_of(component, name))],
+        );
+        x.close("ssv:Parameter");
+    }
+    x.close("ssv:Parameters");
+    let units = used_units(S2_PARAMETERS.iter().map(|(c, n, _)| unit_of(c, n)));
+    units_element(&mut x, "ssv", &units);
+    x.close("ssv:ParameterSet");
+    String::from_utf8(x.finish()).expect("UTF-8")
+}
+
+/// The SSP archive around the two FMU archives (reproducible like the FMUs).
+pub fn archive(controller_fmu: Vec<u8>, plant_fmu: Vec<u8>) -> Result<Vec<u8>, String> {
+    package::archive(vec![
+        Entry {
+            path: "SystemStructure.ssd".into(),
+            data: system_structure().into_bytes(),
+            executable: false,
+        },
+        Entry {
+            path: "resources/S2.ssv".into(),
+            data: s2_parameter_set().into_bytes(),
+            executable: false,
+        },
+        Entry {
+            path: format!(
+                "resources/{}.fmu",
+                AltitudeController::INFO.model_identifier
+            ),
+            data: controller_fmu,
+            executable: false,
+        },
+        Entry {
+            path: format!("resources/{}.fmu", QuadrotorPlant::INFO.model_identifier),
+            data: plant_fmu,
+            executable: false,
+        },
+    ])
+}

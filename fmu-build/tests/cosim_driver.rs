@@ -1,0 +1,367 @@
+//! The shipped binaries driven through their C ABI by a plain C master, `tests/c/cosim_driver.c`:
+//! compiled natively with gcc for the linux64 `.so` (dlopen) and cross-compiled with MinGW-w64
+//! for the win64 `.dll` (LoadLibrary), run under wine. Both fly 25 s of scenario S2 (the first
+//! payload event at 20 s included) and print every output after every step with %.17g; the
+//! outputs must agree to 1e-12 (relative to max(1, |value|)).
+//!
+//! Skipped with a note when gcc, MinGW-w64 or wine is missing, unless `HOVERLOAD_PLATFORMS=1`
+//! (set by `.ci/run`).
+
+use fmu_build::platforms::{self, Linux64Builder, Platform};
+use fmu_build::{commands, figures};
+use hoverload::fmi2::Model;
+use hoverload::models::controller::AltitudeController;
+use hoverload::models::plant::QuadrotorPlant;
+use hoverload::models::probe::Probe;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+const SECONDS: &str = "25";
+const COLUMNS: [&str; 12] = [
+    "thrust", "m_hat", "d_hat", "s", "e", "z", "vz", "az", "mass", "d", "phi", "theta",
+];
+const TOLERANCE: f64 = 1e-12;
+
+type Row = [f64; 12];
+
+fn required() -> bool {
+    std::env::var("HOVERLOAD_PLATFORMS").as_deref() == Ok("1")
+}
+
+fn skip(why: &str) {
+    assert!(!required(), "HOVERLOAD_PLATFORMS=1 but {why}");
+    eprintln!("skipped: {why}");
+}
+
+/// A fresh scratch folder under target/.
+fn scratch(name: &str) -> PathBuf {
+    let dir = commands::root()
+        .join("target/platform-tests")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn driver_source() -> PathBuf {
+    commands::root().join("tests/c/cosim_driver.c")
+}
+
+fn compile(compiler: &str, out: &Path, extra: &[&str]) {
+    let status = Command::new(compiler)
+        .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-o"])
+        .arg(out)
+        .arg(driver_source())
+        .args(extra)
+        .status()
+        .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
+    assert!(
+        status.success(),
+        "{compiler} failed on tests/c/cosim_driver.c"
+    );
+}
+
+fn native_driver(dir: &Path) -> PathBuf {
+    let exe = dir.join("cosim_driver");
+    compile("cc", &exe, &["-ldl"]);
+    exe
+}
+
+/// Run the driver (`cmd` has the program and any wrapper), S2 mode, and parse its rows.
+fn s2_rows(mut cmd: Command, ctrl: &str, plant: &str) -> Vec<Row> {
+    cmd.args([
+        "s2",
+        ctrl,
+        AltitudeController::INFO.guid,
+        plant,
+        QuadrotorPlant::INFO.guid,
+        SECONDS,
+    ]);
+    let out = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).expect("ASCII output");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().map(str::trim_end),
+        Some("k thrust m_hat d_hat s e z vz az mass d phi theta")
+    );
+    let rows: Vec<Row> = lines
+        .enumerate()
+        .map(|(i, line)| {
+            let mut words = line.split_whitespace();
+            assert_eq!(words.next(), Some(i.to_string().as_str()), "step index");
+            let mut row = [0.0; 12];
+            for (x, w) in row.iter_mut().zip(words.by_ref()) {
+                *x = w.parse().unwrap_or_else(|e| panic!("{w:?}: {e}"));
+            }
+            assert_eq!(words.next(), None);
+            row
+        })
+        .collect();
+    assert_eq!(rows.len(), 25_000, "{cmd:?}: one row per 1 ms step");
+    rows
+}
+
+/// Largest |a - b| / max(1, |a|) per column, with the step where it occurs.
+fn differences(a: &[Row], b: &[Row]) -> Vec<(f64, usize)> {
+    assert_eq!(a.len(), b.len());
+    let mut worst = vec![(0.0, 0); 12];
+    for (k, (ra, rb)) in a.iter().zip(b).enumerate() {
+        for c in 0..12 {
+            let d = (ra[c] - rb[c]).abs() / ra[c].abs().max(1.0);
+            if d > worst[c].0 || d.is_nan() {
+                worst[c] = (d, k);
+            }
+        }
+    }
+    worst
+}
+
+fn report(what: &str, diffs: &[(f64, usize)]) -> f64 {
+    let max = diffs.iter().map(|d| d.0).fold(0.0, f64::max);
+    let cols: Vec<String> = COLUMNS
+        .iter()
+        .zip(diffs)
+        .filter(|(_, d)| d.0 > 0.0)
+        .map(|(n, d)| format!("{n} {:.1e} (step {})", d.0, d.1))
+        .collect();
+    eprintln!(
+        "{what}: largest relative difference {max:.2e}{}",
+        if cols.is_empty() {
+            " (identical)".to_owned()
+        } else {
+            format!(": {}", cols.join(", "))
+        }
+    );
+    max
+}
+
+fn stage_binary(id: &str, platform: Platform) -> PathBuf {
+    commands::stage_dir(&commands::root(), id).join(platform.archive_path(id))
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
+#[test]
+fn c_master_on_the_shipped_linux64_binaries() {
+    if platforms::which("cc").is_none() {
+        return skip("no C compiler (cc) on PATH");
+    }
+    let dir = scratch("linux64");
+    let exe = native_driver(&dir);
+    let ctrl = stage_binary("AltitudeController", Platform::Linux64);
+    let plant = stage_binary("QuadrotorPlant", Platform::Linux64);
+    assert!(ctrl.exists(), "{}: run `cargo fmu build`", ctrl.display());
+    let shipped = s2_rows(Command::new(&exe), path_str(&ctrl), path_str(&plant));
+
+    // The plain cargo build that the other C-ABI tests load gives the same bits.
+    let root = commands::root();
+    let plain = |id| platforms::built_binary(&root, Platform::Linux64, Linux64Builder::Cargo, id);
+    let (pc, pp) = (plain("AltitudeController"), plain("QuadrotorPlant"));
+    let plain_rows = s2_rows(Command::new(&exe), path_str(&pc), path_str(&pp));
+    assert_eq!(
+        report(
+            "shipped linux64 vs plain cargo build",
+            &differences(&plain_rows, &shipped)
+        ),
+        0.0
+    );
+
+    // And the in-process Rust run behind the documentation's figures (same Gauss-Seidel
+    // master, same model code, no C ABI) gives the same bits for what it records.
+    let rust = figures::simulate_s2(25.0).unwrap();
+    let cols = [
+        (0usize, "thrust"),
+        (1, "m_hat"),
+        (4, "e"),
+        (5, "z"),
+        (6, "vz"),
+        (8, "mass"),
+    ];
+    for (k, (r, c)) in rust.iter().zip(&shipped).enumerate() {
+        let vals = [r.thrust, r.m_hat, r.e, r.z, r.vz, r.mass];
+        for ((i, name), v) in cols.iter().zip(vals) {
+            assert!(
+                v.to_bits() == c[*i].to_bits(),
+                "step {k}: {name} {v:e} in process, {:e} through the C ABI",
+                c[*i]
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// wine64 (Debian's wine64 package), or the `wine` wrapper.
+fn wine() -> Option<PathBuf> {
+    let direct = PathBuf::from("/usr/lib/wine/wine64");
+    if direct.is_file() {
+        return Some(direct);
+    }
+    platforms::which("wine64").or_else(|| platforms::which("wine"))
+}
+
+struct WinePrefix {
+    dir: PathBuf,
+}
+
+impl WinePrefix {
+    fn new() -> WinePrefix {
+        let dir = std::env::temp_dir().join(format!("hoverload-wine-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        WinePrefix { dir }
+    }
+    fn command(&self, wine: &Path, exe: &Path) -> Command {
+        let mut cmd = Command::new(wine);
+        cmd.arg(exe)
+            .env("WINEPREFIX", &self.dir)
+            .env("WINEDEBUG", "-all")
+            .env("WINEDLLOVERRIDES", "mscoree,mshtml=") // no Mono/Gecko installer prompts
+            .env_remove("DISPLAY");
+        cmd
+    }
+}
+
+impl Drop for WinePrefix {
+    fn drop(&mut self) {
+        // Stop this prefix's wineserver before removing the prefix.
+        let server = platforms::which("wineserver")
+            .unwrap_or_else(|| PathBuf::from("/usr/lib/wine/wineserver64"));
+        let _ = Command::new(server)
+            .arg("-k")
+            .env("WINEPREFIX", &self.dir)
+            .status();
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+#[test]
+fn c_master_on_the_win64_dlls_under_wine_matches_linux64() {
+    if let Err(why) = platforms::win64_toolchain() {
+        return skip(&why);
+    }
+    let Some(wine) = wine() else {
+        return skip("wine is not installed (Debian packages wine64 wine)");
+    };
+    if platforms::which("cc").is_none() {
+        return skip("no C compiler (cc) on PATH");
+    }
+    let dir = scratch("win64");
+    let exe = dir.join("cosim_driver.exe");
+    // -static: the driver itself needs no MinGW runtime DLL either.
+    compile(platforms::MINGW_GCC, &exe, &["-static"]);
+    let imports = platforms::pe_imports(&std::fs::read(&exe).unwrap()).unwrap();
+    eprintln!(
+        "cosim_driver.exe imports {:?}",
+        imports.iter().map(|i| &i.0).collect::<Vec<_>>()
+    );
+    // The DLLs beside the driver, as an importer unpacks them from the FMUs.
+    for id in ["AltitudeController", "QuadrotorPlant"] {
+        let dll = stage_binary(id, Platform::Win64);
+        assert!(dll.exists(), "{}: run `cargo fmu build`", dll.display());
+        std::fs::copy(&dll, dir.join(format!("{id}.dll"))).unwrap();
+    }
+    let root = commands::root();
+    let probe = platforms::built_binary(&root, Platform::Win64, Linux64Builder::Cargo, "Probe");
+    std::fs::copy(&probe, dir.join("Probe.dll")).unwrap();
+
+    let prefix = WinePrefix::new();
+    let first = Instant::now();
+    let mut cmd = prefix.command(&wine, &exe);
+    cmd.current_dir(&dir);
+    let win = s2_rows(cmd, "AltitudeController.dll", "QuadrotorPlant.dll");
+    let first = first.elapsed().as_secs_f64();
+    let again = Instant::now();
+    let mut cmd = prefix.command(&wine, &exe);
+    cmd.current_dir(&dir);
+    let win_again = s2_rows(cmd, "AltitudeController.dll", "QuadrotorPlant.dll");
+    let again = again.elapsed().as_secs_f64();
+    eprintln!(
+        "wine: S2 25 s with a new WINEPREFIX (first start: prefix creation) {first:.1} s; again in the same prefix {again:.1} s"
+    );
+    assert_eq!(
+        differences(&win, &win_again)
+            .iter()
+            .map(|d| d.0)
+            .fold(0.0, f64::max),
+        0.0
+    );
+
+    // A panic inside the DLL is caught at its C boundary (SEH unwinding of windows-gnu).
+    let mut cmd = prefix.command(&wine, &exe);
+    cmd.current_dir(&dir).args([
+        "panic",
+        "Probe.dll",
+        Probe::INFO.guid,
+        &probe_panic_vr().to_string(),
+    ]);
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "panic path under wine: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let native = native_driver(&dir);
+    let linux = s2_rows(
+        Command::new(&native),
+        path_str(&stage_binary("AltitudeController", Platform::Linux64)),
+        path_str(&stage_binary("QuadrotorPlant", Platform::Linux64)),
+    );
+    let max = report("win64 under wine vs linux64", &differences(&linux, &win));
+    assert!(
+        max <= TOLERANCE,
+        "win64 and linux64 differ by {max:e} > {TOLERANCE:e}"
+    );
+    drop(prefix);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn probe_panic_vr() -> u32 {
+    Probe::variables()
+        .iter()
+        .find(|v| v.name == "panic_at_step")
+        .expect("Probe has panic_at_step")
+        .vr
+}
+
+#[test]
+fn panics_are_caught_in_the_zigbuild_binary() {
+    let root = commands::root();
+    if let Err(why) = platforms::zigbuild(&root) {
+        return skip(&why);
+    }
+    if platforms::which("cc").is_none() {
+        return skip("no C compiler (cc) on PATH");
+    }
+    // zig links LLVM's libunwind statically instead of libgcc_s: the panic path must still work.
+    let probe =
+        platforms::built_binary(&root, Platform::Linux64, Linux64Builder::Zigbuild, "Probe");
+    assert!(probe.exists(), "{}: run `cargo fmu build`", probe.display());
+    let dir = scratch("zig-panic");
+    let exe = native_driver(&dir);
+    let out = Command::new(&exe)
+        .args([
+            "panic",
+            path_str(&probe),
+            Probe::INFO.guid,
+            &probe_panic_vr().to_string(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,211 @@
+//! The shipped binaries of each platform, read back from `target/fmu/stage/<id>/` (the files of
+//! the `.fmu` archives): linux64 loads on glibc 2.17, win64 imports only Windows' own DLLs, both
+//! export exactly the FMI 2.0 functions.
+//!
+//! A platform whose toolchain is not installed here is skipped with a note, unless
+//! `HOVERLOAD_PLATFORMS=1` (set by `.ci/run`), which makes every platform and tool required.
+
+use fmu_build::platforms::{self, Linux64Builder, Platform};
+use fmu_build::{commands, fmus, symbols};
+
+fn required() -> bool {
+    std::env::var("HOVERLOAD_PLATFORMS").as_deref() == Ok("1")
+}
+
+fn staged(id: &str, platform: Platform) -> Option<Vec<u8>> {
+    let path = commands::stage_dir(&commands::root(), id).join(platform.archive_path(id));
+    std::fs::read(path).ok()
+}
+
+#[test]
+fn linux64_binaries_load_on_glibc_2_17_and_export_only_fmi() {
+    let root = commands::root();
+    let zig = platforms::zigbuild(&root);
+    if let Err(why) = &zig {
+        assert!(!required(), "HOVERLOAD_PLATFORMS=1 but {why}");
+        eprintln!("skipped: the glibc 2.17 floor needs cargo-zigbuild ({why})");
+        return;
+    }
+    for f in fmus::all() {
+        let binary = staged(f.id, Platform::Linux64).unwrap_or_else(|| {
+            panic!(
+                "no staged linux64 binary of {}: run `cargo fmu build`",
+                f.id
+            )
+        });
+        // The shipped binary is the zigbuild one, not the plain cargo one the other tests load.
+        let zig_out =
+            platforms::built_binary(&root, Platform::Linux64, Linux64Builder::Zigbuild, f.id);
+        assert!(
+            std::fs::read(&zig_out).ok().as_deref() == Some(binary.as_slice()),
+            "{}: the packaged linux64 binary is not {} (stale build?)",
+            f.id,
+            zig_out.display()
+        );
+        symbols::check_exports(&binary).unwrap();
+        assert_eq!(symbols::exported(&binary).unwrap().len(), 34);
+        let needs = platforms::elf_version_requirements(&binary).unwrap();
+        assert!(!needs.is_empty(), "{}: no .gnu.version_r at all?", f.id);
+        let newest = platforms::newest_glibc(&binary)
+            .unwrap()
+            .expect("some GLIBC_ version");
+        eprintln!(
+            "{}: .gnu.version_r {:?}; newest glibc {}.{}",
+            f.id, needs, newest.0, newest.1
+        );
+        assert!(
+            newest <= platforms::GLIBC_FLOOR,
+            "{}: needs glibc {newest:?}",
+            f.id
+        );
+        platforms::check_glibc_floor(&binary).unwrap_or_else(|e| panic!("{}: {e}", f.id));
+        // Only old, ubiquitous libraries: no libgcc_s (zig links its unwinder statically).
+        let needed: Vec<String> = needs.iter().map(|(l, _)| l.clone()).collect();
+        for lib in &needed {
+            assert!(
+                [
+                    "libc.so.6",
+                    "libm.so.6",
+                    "libdl.so.2",
+                    "libpthread.so.0",
+                    "ld-linux-x86-64.so.2"
+                ]
+                .contains(&lib.as_str()),
+                "{}: versioned dependency on {lib}",
+                f.id
+            );
+        }
+    }
+}
+
+#[test]
+fn glibc_check_reads_versions_and_rejects_newer_ones() {
+    assert_eq!(platforms::glibc_version("GLIBC_2.17"), Some((2, 17)));
+    assert_eq!(platforms::glibc_version("GLIBC_2.2.5"), Some((2, 2)));
+    assert_eq!(platforms::glibc_version("GCC_3.0"), None);
+    // This test executable is linked by plain cargo against the build machine's glibc.
+    let me = std::fs::read(std::env::current_exe().unwrap()).unwrap();
+    let newest = platforms::newest_glibc(&me)
+        .unwrap()
+        .expect("a glibc version");
+    if newest > platforms::GLIBC_FLOOR {
+        let err = platforms::check_glibc_floor(&me).unwrap_err();
+        assert!(
+            err.contains(&format!("GLIBC_{}.{}", newest.0, newest.1)),
+            "{err}"
+        );
+    } else {
+        eprintln!("note: this machine's glibc is old enough that a plain build meets the floor");
+    }
+}
+
+#[test]
+fn win64_dlls_import_only_system_dlls_and_export_only_fmi() {
+    if let Err(why) = platforms::win64_toolchain() {
+        assert!(!required(), "HOVERLOAD_PLATFORMS=1 but {why}");
+        eprintln!("skipped: {why}");
+        return;
+    }
+    let root = commands::root();
+    for f in fmus::all() {
+        let binary = staged(f.id, Platform::Win64).unwrap_or_else(|| {
+            panic!(
+                "no binaries/win64/{}.dll in the staged FMU although the win64 toolchain is installed: run `cargo fmu build`",
+                f.id
+            )
+        });
+        let built = platforms::built_binary(&root, Platform::Win64, Linux64Builder::Cargo, f.id);
+        assert!(
+            std::fs::read(&built).ok().as_deref() == Some(binary.as_slice()),
+            "{}: the packaged DLL is not {}",
+            f.id,
+            built.display()
+        );
+        symbols::check_exports(&binary).unwrap();
+        assert_eq!(symbols::exported(&binary).unwrap().len(), 34);
+        let imports = platforms::pe_imports(&binary).unwrap();
+        for (dll, functions) in &imports {
+            eprintln!("{}.dll imports from {dll}: {}", f.id, functions.join(" "));
+        }
+        platforms::check_win64_imports(&binary).unwrap_or_else(|e| panic!("{}: {e}", f.id));
+        // Exactly what Rust 1.95's std and the MinGW-w64 startup code pull in today (see
+        // WIN64_ALLOWED_IMPORTS for why each is a system DLL). A change here is a decision:
+        // update this list and the README's Platforms section together.
+        let mut dlls: Vec<String> = imports
+            .iter()
+            .map(|(l, _)| l.to_ascii_lowercase())
+            .collect();
+        dlls.sort();
+        assert_eq!(
+            dlls,
+            [
+                "api-ms-win-core-synch-l1-2-0.dll",
+                "kernel32.dll",
+                "msvcrt.dll",
+                "ntdll.dll"
+            ],
+            "{}",
+            f.id
+        );
+    }
+}
+
+#[test]
+fn pe_import_check_knows_system_dlls_from_runtime_dlls() {
+    for ok in [
+        "KERNEL32.dll",
+        "msvcrt.dll",
+        "ntdll.dll",
+        "api-ms-win-core-synch-l1-2-0.dll",
+        "bcryptprimitives.dll",
+        "WS2_32.dll",
+    ] {
+        assert!(platforms::is_allowed_win64_import(ok), "{ok}");
+    }
+    for bad in [
+        "libgcc_s_seh-1.dll",
+        "libwinpthread-1.dll",
+        "libstdc++-6.dll",
+        "vcruntime140.dll",
+    ] {
+        assert!(!platforms::is_allowed_win64_import(bad), "{bad}");
+    }
+    // An ELF file is no PE binary.
+    let me = std::fs::read(std::env::current_exe().unwrap()).unwrap();
+    assert!(platforms::pe_imports(&me).is_err());
+}
+
+#[test]
+fn platform_requests_name_what_is_missing() {
+    // Nothing installed: both pieces named, with how to get them.
+    let empty = std::env::temp_dir().join("hoverload-no-sysroot");
+    let missing = platforms::win64_missing(Some(&empty), std::ffi::OsStr::new(""));
+    assert_eq!(missing.len(), 2, "{missing:?}");
+    assert!(
+        missing[0].contains("rustup target add x86_64-pc-windows-gnu"),
+        "{missing:?}"
+    );
+    assert!(missing[1].contains("x86_64-w64-mingw32-gcc"), "{missing:?}");
+    assert!(
+        missing[1].contains("apt-get install gcc-mingw-w64-x86-64"),
+        "{missing:?}"
+    );
+    // The real toolchain: nothing missing exactly when win64_toolchain() is Ok.
+    let here = platforms::win64_missing(
+        platforms::rust_sysroot().as_deref(),
+        &std::env::var_os("PATH").unwrap_or_default(),
+    );
+    assert_eq!(here.is_empty(), platforms::win64_toolchain().is_ok());
+    let err = commands::build(&commands::root(), &["linux64".into(), "mac64".into()]).unwrap_err();
+    assert!(err.contains("unknown platform \"mac64\""), "{err}");
+    if let Err(why) = platforms::win64_toolchain() {
+        let err =
+            commands::build(&commands::root(), &["linux64".into(), "win64".into()]).unwrap_err();
+        assert_eq!(err, why);
+        assert!(
+            err.contains("rustup target add x86_64-pc-windows-gnu")
+                || err.contains("gcc-mingw-w64-x86-64"),
+            "{err}"
+        );
+    }
+}

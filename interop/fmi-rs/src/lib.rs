@@ -1,0 +1,1 @@
+//! Nothing here: the importer test is `tests/fmi_crate.rs`.

@@ -1,0 +1,217 @@
+"""How much the harness costs per step beyond fmpy's own calls (``python -m hoverload bench``).
+
+Measured in one process, interleaved round after round so that load from other processes hits
+both alike:
+
+- **fmpy's call floor**: per communication step, exactly the FMI calls :func:`hoverload.master.fly`
+  makes per step, through the same ctypes functions fmpy loaded, with the same array sizes and the
+  same status checks, on two instances of a *trivial* FMU (the Probe of this project's FMI layer,
+  which only copies its input): controller ``fmi2SetReal`` (7 values), ``fmi2DoStep``,
+  ``fmi2GetReal`` (5), ``fmi2GetBoolean`` (1); plant ``fmi2SetReal`` (1), ``fmi2DoStep``,
+  ``fmi2GetReal`` (7). Nothing else: no record, no models worth the name.
+- **the closed loop**: scenario S2 at 1 ms through :func:`~hoverload.master.fly` with both real
+  FMUs (``AltitudeController`` against ``QuadrotorPlant``), timed as :attr:`Run.wall_time` (the
+  stepping loop only, as the master reports it).
+
+The ratio closed loop / floor is what the harness and the two models add to the unavoidable cost
+of calling an FMU from Python seven times a step. The Probe FMU is packaged by
+``cargo fmu probe-fmu`` (``target/fmu/test/Probe.fmu``, not shipped); the benchmark runs that
+command unless ``--probe-fmu`` names an archive. See BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import platform
+import statistics
+import subprocess
+import time
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Sequence
+
+from .fmi import FMUInstance
+from .master import CONTROLLER_INPUTS, CONTROLLER_REAL_OUTPUTS, PLANT_OUTPUTS, fixed_grid, fly
+from .scenarios import S2
+
+__all__ = ["PROBE_FMU", "BenchResult", "build_probe_fmu", "call_floor", "closed_loop", "run_bench", "format_result"]
+
+REPO_ROOT = Path(__file__).resolve().parents[3]
+PROBE_FMU = REPO_ROOT / "target" / "fmu" / "test" / "Probe.fmu"
+"""Where ``cargo fmu probe-fmu`` writes the trivial FMU."""
+
+CALLS_PER_STEP = 7
+"""FMI calls the master makes per step (4 on the controller, 3 on the plant)."""
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Seconds per step: CPU time of the measuring thread, and wall-clock time."""
+
+    cpu: float
+    wall: float
+
+
+def build_probe_fmu(root: Path = REPO_ROOT) -> Path:
+    """Run ``cargo fmu probe-fmu`` (builds ``target/release/libProbe.so`` and packages it)."""
+    cargo = os.environ.get("CARGO", "cargo")
+    try:
+        subprocess.run([cargo, "fmu", "probe-fmu"], cwd=root, check=True, stdout=subprocess.DEVNULL)
+    except (OSError, subprocess.CalledProcessError) as exc:
+        raise RuntimeError(f"`cargo fmu probe-fmu` failed ({exc}); pass --probe-fmu PATH to use a built Probe.fmu") from exc
+    return root / "target" / "fmu" / "test" / "Probe.fmu"
+
+
+def call_floor(probe_fmu: str | PathLike[str], n: int, step: float = 1e-3) -> float:
+    """Seconds per step of the master's per-step FMI calls on two Probe instances (see the module docstring)."""
+    ts = fixed_grid(n * step, step)
+    hs = [step] * n
+    with FMUInstance(probe_fmu, "bench-controller") as ctrl, FMUInstance(probe_fmu, "bench-plant") as pl:
+        for inst in (ctrl, pl):
+            inst.instantiate(0.0, ts[-1])
+            inst.exit_initialization()
+        u, y, flag = (ctrl.variables[name].valueReference for name in ("u", "y", "flag"))
+        # The master's arrays, with the same lengths: every input is the Probe's u, every output
+        # alternates y and u (both Real), the Boolean is its flag.
+        cvr_in = (ctypes.c_uint * len(CONTROLLER_INPUTS))(*[u] * len(CONTROLLER_INPUTS))
+        ctrl_in = (ctypes.c_double * len(CONTROLLER_INPUTS))()
+        cvr_out = (ctypes.c_uint * len(CONTROLLER_REAL_OUTPUTS))(*[(y, u)[i % 2] for i in range(len(CONTROLLER_REAL_OUTPUTS))])
+        ctrl_out = (ctypes.c_double * len(CONTROLLER_REAL_OUTPUTS))()
+        cvr_sat = (ctypes.c_uint * 1)(flag)
+        sat = (ctypes.c_int * 1)()
+        thrust_vr = (ctypes.c_uint * 1)(u)
+        thrust = (ctypes.c_double * 1)()
+        out_vr = (ctypes.c_uint * len(PLANT_OUTPUTS))(*[(y, u)[i % 2] for i in range(len(PLANT_OUTPUTS))])
+        out = (ctypes.c_double * len(PLANT_OUTPUTS))()
+        cc, pc = ctrl.fmu.component, pl.fmu.component
+        c_set, c_step = ctrl.raw("fmi2SetReal"), ctrl.raw("fmi2DoStep")
+        c_get, c_getb = ctrl.raw("fmi2GetReal"), ctrl.raw("fmi2GetBoolean")
+        p_set, p_step, p_get = pl.raw("fmi2SetReal"), pl.raw("fmi2DoStep"), pl.raw("fmi2GetReal")
+        c0, t0 = time.thread_time(), time.perf_counter()
+        for k in range(n):
+            tc = ts[k]
+            h = hs[k]
+            if (status := c_set(cc, cvr_in, 7, ctrl_in)) > 1:
+                raise ctrl.error("fmi2SetReal", status, f"floor step {k}")
+            if (status := c_step(cc, tc, h, 1)) > 1:
+                raise ctrl.error("fmi2DoStep", status, f"floor step {k}")
+            if (status := c_get(cc, cvr_out, 5, ctrl_out)) > 1:
+                raise ctrl.error("fmi2GetReal", status, f"floor step {k}")
+            if (status := c_getb(cc, cvr_sat, 1, sat)) > 1:
+                raise ctrl.error("fmi2GetBoolean", status, f"floor step {k}")
+            if (status := p_set(pc, thrust_vr, 1, thrust)) > 1:
+                raise pl.error("fmi2SetReal", status, f"floor step {k}")
+            if (status := p_step(pc, tc, h, 1)) > 1:
+                raise pl.error("fmi2DoStep", status, f"floor step {k}")
+            if (status := p_get(pc, out_vr, 7, out)) > 1:
+                raise pl.error("fmi2GetReal", status, f"floor step {k}")
+        return Timing((time.thread_time() - c0) / n, (time.perf_counter() - t0) / n)
+
+
+def closed_loop(
+    controller_fmu: str | PathLike[str] | None = None,
+    plant_fmu: str | PathLike[str] | None = None,
+    duration: float | None = None,
+    step: float = 1e-3,
+    chunk: int = 500,
+) -> tuple[Timing, int]:
+    """Per-step time of S2 (LR-SMC) through :func:`fly` with both FMUs, and the step count.
+
+    Timed between the first and the last progress callback of the master (called every ``chunk``
+    steps from inside its loop), so that only stepping is measured, as in :attr:`Run.wall_time`.
+    """
+    marks: list[tuple[float, float, int]] = []
+
+    def mark(done: int, total: int) -> None:
+        marks.append((time.thread_time(), time.perf_counter(), done))
+
+    kwargs = {} if controller_fmu is None else {"controller_fmu": controller_fmu}
+    run = fly(S2, "lrsmc", step=step, duration=duration, plant="fmu", plant_fmu=plant_fmu,  # type: ignore[arg-type]
+              progress=mark, progress_every=chunk, **kwargs)
+    (c0, t0, k0), (c1, t1, k1) = marks[0], marks[-1]
+    if k1 <= k0:
+        raise ValueError(f"the run is too short to time: {run.record.size} steps, chunk {chunk}")
+    return Timing((c1 - c0) / (k1 - k0), (t1 - t0) / (k1 - k0)), int(run.record.size)
+
+
+@dataclass
+class BenchResult:
+    """Per-round seconds per step of both measurements (same rounds, interleaved): CPU time of
+    this thread (what the work costs; time spent preempted by other processes excluded) and
+    wall-clock time."""
+
+    steps: int
+    floor: list[Timing]
+    loop: list[Timing]
+
+    @property
+    def ratios(self) -> list[float]:
+        """Closed loop / floor per round, CPU time."""
+        return [a.cpu / b.cpu for a, b in zip(self.loop, self.floor)]
+
+    @property
+    def wall_ratios(self) -> list[float]:
+        return [a.wall / b.wall for a, b in zip(self.loop, self.floor)]
+
+
+def run_bench(
+    rounds: int = 5,
+    duration: float | None = None,
+    probe_fmu: str | PathLike[str] | None = None,
+    controller_fmu: str | PathLike[str] | None = None,
+    plant_fmu: str | PathLike[str] | None = None,
+) -> BenchResult:
+    """``rounds`` x (floor, closed loop), interleaved, after one warm-up round of each."""
+    probe = Path(probe_fmu) if probe_fmu is not None else build_probe_fmu()
+    closed_loop(controller_fmu, plant_fmu, duration=1.0)  # warm-up (imports, caches)
+    call_floor(probe, 1000)
+    floor: list[Timing] = []
+    loop: list[Timing] = []
+    steps = 0
+    for _ in range(rounds):
+        per_step, steps = closed_loop(controller_fmu, plant_fmu, duration=duration)
+        loop.append(per_step)
+        floor.append(call_floor(probe, steps))
+    return BenchResult(steps=steps, floor=floor, loop=loop)
+
+
+def _machine() -> str:
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = ""
+    if hasattr(os, "getloadavg"):
+        load = ", load average %.2f %.2f %.2f" % os.getloadavg()
+    return f"{model}, {os.cpu_count()} CPUs{load}; Python {platform.python_version()}"
+
+
+def format_result(r: BenchResult) -> str:
+    """The result as a small text table (medians over the rounds, min-max in brackets)."""
+
+    def us(xs: Sequence[float]) -> str:
+        return f"{statistics.median(xs) * 1e6:6.2f} us  [{min(xs) * 1e6:.2f}-{max(xs) * 1e6:.2f}]"
+
+    def ratio(xs: Sequence[float]) -> str:
+        return f"{statistics.median(xs):.3f}x  [{min(xs):.3f}-{max(xs):.3f}]"
+
+    floor_cpu = [t.cpu for t in r.floor]
+    loop_cpu = [t.cpu for t in r.loop]
+    verdict = "met" if statistics.median(r.ratios) <= 1.3 else "MISSED"
+    lines = [
+        f"hoverload bench: {len(r.floor)} rounds, each S2 at 1 ms ({r.steps} steps) and the floor over as many steps",
+        f"  machine: {_machine()}",
+        "  per step (median over rounds [min-max])      CPU time                    wall clock",
+        f"  fmpy call floor (7 calls, Probe FMU)       {us(floor_cpu)}   {us([t.wall for t in r.floor])}",
+        f"  closed loop S2 through the harness         {us(loop_cpu)}   {us([t.wall for t in r.loop])}",
+        f"  closed loop / floor (per round)            {ratio(r.ratios)}   {ratio(r.wall_ratios)}",
+        f"  target closed loop / floor <= 1.3x (CPU time): {verdict};"
+        f" floor per FMI call {statistics.median(floor_cpu) / CALLS_PER_STEP * 1e9:.0f} ns",
+    ]
+    return "\n".join(lines)

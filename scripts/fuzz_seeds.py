@@ -1,0 +1,339 @@
+#!/usr/bin/env python3
+"""Write the seed corpus of the FMI fuzz targets: fuzz/corpus/<target>/seed-<name>.
+
+Each seed is a meaningful call sequence in the byte format of fuzz/src/lib.rs (opcode byte, then
+its operands): a normal life cycle, an S2-like closed-loop run with a payload change, state round
+trips, reset and rerun, error paths. libFuzzer mutates from these, so it starts deep in the state
+machine instead of having to discover fmi2Instantiate's GUID on its own.
+
+Value references are read from modelDescription/<Model>.xml (the Probe has none committed; its
+table is fixed in src/models/probe.rs).
+
+    python3 scripts/fuzz_seeds.py            # (re)write fuzz/corpus/
+"""
+
+from __future__ import annotations
+
+import struct
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# Opcodes: the order of `enum Op` in fuzz/src/lib.rs.
+(INSTANTIATE, FREE, SETUP, ENTER_INIT, EXIT_INIT, TERMINATE, RESET, DEBUG_LOGGING, SET_REAL,
+ GET_REAL, SET_INTEGER, GET_INTEGER, SET_BOOLEAN, GET_BOOLEAN, SET_STRING, GET_STRING, DO_STEP,
+ GET_STATE, SET_STATE, FREE_STATE, SERIALIZE, DESERIALIZE, STATUS, UNSUPPORTED, RUN, FOREIGN,
+ ROUND_TRIP, REENTER, PLATFORM) = range(29)
+
+
+def real(x: float) -> bytes:
+    """An f64 operand: mode 0 = raw bits (little-endian)."""
+    return bytes([0]) + struct.pack("<d", x)
+
+
+def integer(x: int) -> bytes:
+    """An i32 operand: mode 0 = raw (little-endian)."""
+    return bytes([0]) + struct.pack("<i", x)
+
+
+def boolean(b: bool) -> bytes:
+    return bytes([1 if b else 0])
+
+
+def vr(r: int) -> bytes:
+    """A value reference operand: mode 200 = `byte % (nvars + 2)`, i.e. the vr itself."""
+    assert 0 <= r < 256
+    return bytes([200, r])
+
+
+class Seq:
+    def __init__(self) -> None:
+        self.b = bytearray()
+
+    def raw(self, *parts: bytes | int) -> "Seq":
+        for p in parts:
+            self.b += bytes([p]) if isinstance(p, int) else p
+        return self
+
+    def instantiate(self, slot=0, logging=True, guid_mode=0, name_mode=0, res_mode=0, flags=0):
+        return self.raw(INSTANTIATE, slot, flags, name_mode, guid_mode, res_mode, 0,
+                        boolean(logging), boolean(False))
+
+    def free(self, slot=0):
+        return self.raw(FREE, slot)
+
+    def setup(self, slot=0, start=0.0, stop=None):
+        s = self.raw(SETUP, slot, boolean(False), real(0.0))
+        s.raw(0) if start == 0.0 else s.raw(200, real(start))
+        return s.raw(boolean(stop is not None), real(stop if stop is not None else 0.0))
+
+    def enter(self, slot=0):
+        return self.raw(ENTER_INIT, slot)
+
+    def exit(self, slot=0):
+        return self.raw(EXIT_INIT, slot)
+
+    def terminate(self, slot=0):
+        return self.raw(TERMINATE, slot)
+
+    def reset(self, slot=0):
+        return self.raw(RESET, slot)
+
+    def debug_logging(self, slot=0, on=True, idx=()):
+        s = self.raw(DEBUG_LOGGING, slot, boolean(on), len(idx))
+        if idx:
+            s.raw(0)  # not a NULL array
+        return s.raw(*idx)
+
+    def set_real(self, pairs, slot=0):
+        s = self.raw(SET_REAL, slot, len(pairs), 0)
+        for r, _ in pairs:
+            s.raw(vr(r))
+        for _, x in pairs:
+            s.raw(real(x))
+        return s
+
+    def get_real(self, vrs, slot=0):
+        s = self.raw(GET_REAL, slot, len(vrs), 0)
+        for r in vrs:
+            s.raw(vr(r))
+        return s
+
+    def get_all(self, slot=0):
+        for op in (GET_REAL, GET_INTEGER, GET_BOOLEAN, GET_STRING):
+            self.raw(op, slot, 250, 0)
+        return self
+
+    def set_integer(self, pairs, slot=0):
+        s = self.raw(SET_INTEGER, slot, len(pairs), 0)
+        for r, _ in pairs:
+            s.raw(vr(r))
+        for _, x in pairs:
+            s.raw(integer(x))
+        return s
+
+    def set_boolean(self, pairs, slot=0):
+        s = self.raw(SET_BOOLEAN, slot, len(pairs), 0)
+        for r, _ in pairs:
+            s.raw(vr(r))
+        for _, x in pairs:
+            s.raw(boolean(x))
+        return s
+
+    def set_string(self, pairs, slot=0):
+        s = self.raw(SET_STRING, slot, len(pairs), 0)
+        for r, _ in pairs:
+            s.raw(vr(r))
+        for _, text in pairs:
+            b = text.encode()
+            assert len(b) < 40
+            s.raw(len(b), b)
+        return s
+
+    def step(self, h=1e-3, slot=0, tc=None):
+        s = self.raw(DO_STEP, slot)
+        s.raw(0) if tc is None else s.raw(4, real(tc))
+        s.raw(0) if h == 1e-3 else s.raw(3, real(h))
+        return s.raw(boolean(True))
+
+    def run(self, steps=1000, slot=0, hsel=0, z_ref=5.0, mass=2.0, disturbance=False):
+        """A closed-loop run; above 256, steps are taken in multiples of 8 (rounded)."""
+        flags = 2 if disturbance else 0
+        if steps > 256:
+            assert steps <= 2048
+            n, flags = round(steps / 8) - 1, flags | 1
+        else:
+            n = steps - 1
+        return self.raw(RUN, slot, n, flags, hsel, int(z_ref * 10), int((mass - 0.5) * 25))
+
+    def get_state(self, k=0, slot=0):
+        return self.raw(GET_STATE, slot, k, 0)
+
+    def set_state(self, k=0, slot=0):
+        return self.raw(SET_STATE, slot, k)
+
+    def free_state(self, k=0, slot=0):
+        return self.raw(FREE_STATE, slot, k, 0)
+
+    def serialize(self, k=0, buf=0, slot=0, round_trip=True, mode=0):
+        return self.raw(SERIALIZE, slot, k, buf, mode | (0x80 if round_trip else 0))
+
+    def deserialize(self, k=0, buf=0, slot=0, mode=0, extra=b""):
+        return self.raw(DESERIALIZE, slot, k, buf, mode, extra)
+
+    def status(self, which, kind, slot=0):
+        return self.raw(STATUS, slot, which, 0, kind, 0)
+
+    def unsupported(self, which, slot=0):
+        return self.raw(UNSUPPORTED, slot, which)
+
+    def foreign(self, which, slot=0, extra=b""):
+        return self.raw(FOREIGN, slot, which, extra)
+
+    def round_trip(self, slot=0):
+        return self.raw(ROUND_TRIP, slot)
+
+    def reenter(self, slot=0):
+        return self.raw(REENTER, slot)
+
+    def platform(self):
+        return self.raw(PLATFORM)
+
+
+def vrs_of(model: str) -> dict[str, int]:
+    tree = ET.parse(ROOT / "modelDescription" / f"{model}.xml")
+    return {v.get("name"): int(v.get("valueReference")) for v in tree.iter("ScalarVariable")}
+
+
+PROBE = {"u": 0, "y": 1, "n": 2, "steps": 3, "flag": 4, "label": 5, "panic_at_step": 6}
+
+
+def common(v: dict[str, int], params: list[tuple[int, float]], outputs: list[int]) -> dict[str, Seq]:
+    """Seeds every model gets: life cycle, states, reset, error paths."""
+    seeds: dict[str, Seq] = {}
+
+    def started(params=params) -> Seq:
+        s = Seq().instantiate().setup(stop=10.0).enter()
+        if params:
+            s.set_real(params)
+        return s.get_real(outputs).exit()
+
+    seeds["lifecycle"] = started().run(1000).get_all().terminate().free()
+    seeds["steps"] = started()
+    for _ in range(20):
+        seeds["steps"].step().get_real(outputs)
+    seeds["steps"].terminate().reset().setup().enter().exit().step().free()
+    seeds["state_round_trip"] = (
+        started().run(200).get_state(0).serialize(0, 0).run(100).set_state(0).round_trip()
+        .deserialize(1, 0).set_state(1).run(50).serialize(1, 1).free_state(0).free_state(1)
+        .terminate().free())
+    seeds["state_corrupt"] = (
+        started().run(10).get_state(0).serialize(0, 0)
+        .deserialize(1, 0, mode=1, extra=bytes([0, 40, 0, 0xFF]))          # flipped, bad CRC
+        .deserialize(1, 0, mode=2, extra=bytes([0, 60, 0, 0x10]))          # flipped, CRC fixed
+        .deserialize(2, 0, mode=4, extra=struct.pack("<H", 30))            # truncated, fixed
+        .deserialize(3, 0, mode=5, extra=bytes([0, 0]) + struct.pack("<H", 16) + bytes(16))
+        .deserialize(3, 0, mode=7, extra=bytes([1, 10]))                   # NULL data, size 11
+        .set_state(1).set_state(2).free())
+    seeds["reset_rerun"] = (
+        started().run(300).terminate().reset().setup(start=1.0).enter().exit()
+        .step().run(300).get_all().terminate().free())
+    seeds["two_instances"] = (
+        started().instantiate(slot=1).setup(slot=1).enter(slot=1).exit(slot=1)
+        .run(100, slot=0).run(100, slot=1).get_state(0, slot=0).set_state(0, slot=1)
+        .round_trip(slot=1).free(slot=0).free(slot=1))
+    seeds["errors"] = (
+        Seq().instantiate(guid_mode=3).instantiate(name_mode=2).instantiate(name_mode=4)
+        .instantiate(res_mode=5).instantiate(flags=0x31).instantiate(flags=0x52)
+        .instantiate(flags=0x94).instantiate().step().get_real(outputs).exit()
+        .set_real([(outputs[0], 1.0)]).setup().enter().set_real([(len(v) + 5, 1.0)])
+        .reset().setup().enter().set_real([(params[0][0], float("nan"))] if params else [])
+        .exit().step(h=0.0).step(h=-1.0).step(h=float("inf")).step(tc=7.0).step()
+        .terminate().terminate().step().free())
+    seeds["status"] = started().step()
+    for which in range(5):
+        for kind in range(4):
+            seeds["status"].status(which, kind)
+    for which in range(4):
+        seeds["status"].unsupported(which)
+    seeds["status"].platform().free()
+    seeds["logging"] = (
+        started().debug_logging(on=False, idx=(0, 1)).debug_logging(on=True, idx=(5,))
+        .debug_logging(on=False).run(20).debug_logging(on=True, idx=(2, 3, 4))
+        .debug_logging(on=True, idx=(6,)).debug_logging(on=True, idx=(9,)).free())
+    seeds["foreign"] = started()
+    for which in range(9):
+        seeds["foreign"].foreign(which, extra=b"\x00" if which == 7 else b"")
+    seeds["foreign"].free()
+    seeds["reenter"] = started().reenter().step(h=-1.0).reset().reenter().setup().enter().exit().free()
+    seeds["tunable_after_init"] = started().run(50)
+    if params:
+        seeds["tunable_after_init"].set_real([(r, x * 2 + 1) for r, x in params]).run(50)
+    seeds["tunable_after_init"].free()
+    return seeds
+
+
+def controller_seeds() -> dict[str, Seq]:
+    v = vrs_of("AltitudeController")
+    params = [(v["a0"], 10.0), (v["beta"], 1.5), (v["delta"], 1.0), (v["m_hat_start"], 2.0)]
+    outputs = [v[n] for n in ("thrust", "m_hat", "d_hat", "s", "e")]
+    seeds = common(v, params, outputs)
+    inputs = [(v["z_ref"], 5.0)]
+    seeds["s2_payload"] = (
+        Seq().instantiate().setup(stop=20.0).enter().set_real(inputs).exit()
+        .run(2048, mass=2.0).run(2048, mass=3.0, disturbance=True).get_all().free())
+    seeds["stsmc"] = (
+        Seq().instantiate().setup().enter().set_integer([(v["law"], 2)]).set_real(inputs).exit()
+        .run(1000).get_all().free())
+    seeds["enums"] = (
+        Seq().instantiate().setup().enter()
+        .set_integer([(v["derivative_form"], 2), (v["adaptation"], 2)]).exit().run(200)
+        .reset().setup().enter().set_integer([(v["adaptation"], 3), (v["law"], 7)]).exit()
+        .run(100).get_all().free())
+    seeds["tilt_saturation"] = (
+        Seq().instantiate().setup().enter()
+        .set_real([(v["thrust_max"], 25.0), (v["phi"], 1.2), (v["theta"], 1.0), (v["q"], 1.0),
+                   (v["p"], 3.0)]).exit().run(500).get_all().free())
+    return seeds
+
+
+def plant_seeds() -> dict[str, Seq]:
+    v = vrs_of("QuadrotorPlant")
+    params = [(v["m_start"], 2.0), (v["kd_z"], 0.01), (v["internal_step"], 1e-3)]
+    outputs = [v[n] for n in ("z", "vz", "az", "mass", "d")]
+    seeds = common(v, params, outputs)
+    seeds["s2_payload"] = (
+        Seq().instantiate().setup(stop=20.0).enter()
+        .set_real([(v["load_time_1"], 1.0), (v["load_delta_1"], 1.0), (v["load_time_2"], 1.5),
+                   (v["load_delta_2"], -0.5), (v["d_amplitude"], 2.0), (v["d_omega"], 3.0)])
+        .exit().run(2048, z_ref=5.0).get_all().free())
+    seeds["motor_ground"] = (
+        Seq().instantiate().setup().enter()
+        .set_real([(v["motor_tau"], 0.05), (v["z_start"], 0.0)]).set_boolean([(v["ground"], True)])
+        .exit().set_real([(v["thrust"], 5.0)]).step().step(h=0.01).run(300).get_all().free())
+    seeds["attitude"] = (
+        Seq().instantiate().setup().enter()
+        .set_real([(v["phi_start"], 0.1), (v["theta_start"], -0.1), (v["Izz"], 3.0)]).exit()
+        .set_real([(v["tau_x"], 0.01), (v["tau_y"], -0.02), (v["tau_z"], 0.03), (v["d_ext"], 1.0)])
+        .step(h=0.0105).step(h=0.02).get_all().free())
+    seeds["bad_mass"] = (
+        Seq().instantiate().setup().enter()
+        .set_real([(v["load_time_1"], 0.01), (v["load_delta_1"], -3.0)]).exit()
+        .set_real([(v["load_time_1"], 0.01), (v["load_delta_1"], -1.0)]).exit().run(50)
+        .status(3, 3).free())
+    return seeds
+
+
+def probe_seeds() -> dict[str, Seq]:
+    v = PROBE
+    seeds = common(v, [], [v["y"]])
+    seeds["strings"] = (
+        Seq().instantiate().set_string([(v["label"], "hello %s %n")]).setup().enter()
+        .set_string([(v["label"], "x")]).raw(GET_STRING, 0, 1, 0, vr(v["label"])).exit()
+        .set_string([(v["label"], "late")]).get_all().get_state(0).serialize(0, 0).free_state(0).free())
+    seeds["panic"] = (
+        Seq().instantiate().setup().enter().set_integer([(v["panic_at_step"], 3), (v["n"], 5)])
+        .set_boolean([(v["flag"], True)]).exit().step().step().step().step().get_all()
+        .reset().free())
+    return seeds
+
+
+def main() -> int:
+    out = ROOT / "fuzz" / "corpus"
+    for target, make in (("fmi2_controller", controller_seeds), ("fmi2_plant", plant_seeds),
+                         ("fmi2_probe", probe_seeds)):
+        d = out / target
+        d.mkdir(parents=True, exist_ok=True)
+        for old in d.glob("seed-*"):
+            old.unlink()
+        seeds = make()
+        for name, seq in seeds.items():
+            (d / f"seed-{name}").write_bytes(bytes(seq.b))
+        print(f"{d.relative_to(ROOT)}: {len(seeds)} seeds")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

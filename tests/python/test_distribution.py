@@ -1,0 +1,370 @@
+"""Distribution and interop: what ``fmpy info`` shows of the FMUs, and the SSP of the closed loop
+(``target/fmu/ClosedLoop.ssp``, written by ``cargo fmu build``) simulated by fmpy's SSP master.
+
+fmpy's SSP master (``fmpy.ssp.simulation.simulate_ssp``, FMPy 0.3.32) differs from the project's
+Gauss-Seidel master (SPEC section 4) in two ways, read from its source:
+
+1. It is a *Jacobi* master: every component steps on the connector values of the previous step,
+   and the connections are applied after all components have stepped. The controller still sees
+   the plant's outputs at the start of the step, but the plant gets the thrust the controller
+   computed one step earlier: thrust is delayed by one step h = 1 ms.
+2. Every connector starts at 0.0 and the FMUs are initialised without their inputs: the
+   controller's first sample sees z = 0 (not 5 m), so it commands the full reference-step thrust
+   (about 349 N) for one step, while the plant gets 0 N for its first step. That is a velocity
+   kick of about 0.16 m/s at t = 2 ms.
+
+It also applies no parameter binding by itself: the SSD's binding (``resources/S2.ssv``) is read by
+fmpy's own ``read_ssd`` and handed to ``simulate_ssp(parameter_set=...)``.
+
+The tests therefore check the SSP in two steps:
+
+* exactly: a Jacobi master written here from that reading (zero-initialised connectors,
+  time advanced by repeated addition, the same calls in the same order) on the same FMUs and the
+  same parameter set reproduces ``simulate_ssp`` to 1e-12 — the SSP's components, connections
+  and parameters are what they should be;
+* against the Gauss-Seidel S2 run, with tolerances from the analysis of the two differences
+  (numbers measured on 25 s of S2, 1 ms):
+
+  - the same Jacobi master *with properly initialised connectors* equals Gauss-Seidel to 1e-12
+    until the first payload event: the whole difference before it is the zero start;
+  - start-up (t < 10 s): the kick dv = (u0/m - g) h - g h (u0: the controller's first thrust)
+    bounds |delta vz| (measured 0.155 m/s for dv = 0.155 m/s), and |delta z| <= dv / a0 with the
+    controller's a0 = 10 1/s (the sliding surface's rate; measured 5.1 mm <= 15.5 mm);
+  - exact hover again (10 s <= t < 20 s): z, vz and thrust equal to 1e-12 (measured: 0, 6e-16,
+    4e-15). m_hat is not compared there: the kick shifted the split between m_hat and d_hat,
+    which hover cannot identify (SPEC 2.d; 3.2e-4 kg), while m_hat*g - d_hat, i.e. the thrust,
+    is back;
+  - the +1 kg event (t >= 20 s): a one-step delay of the actuation shifts the response by about
+    one step, so |delta x| <= 2 h max|dx/dt| of the Gauss-Seidel run over the window, for
+    x = z, vz, thrust (measured ratios to h max|dx/dt|: z 1.0, vz 0.54, thrust 1.2: factor 2 is the
+    margin).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+SSP = REPO_ROOT / "target" / "fmu" / "ClosedLoop.ssp"
+H = 1e-3
+STOP = 25.0  # covers the first payload event (20 s)
+SENSED = ("z", "vz", "phi", "theta")
+
+
+# ----- fmpy info -------------------------------------------------------------------------------
+
+
+def _fmpy_info(path: Path) -> str:
+    fmpy_cli = Path(sys.executable).with_name("fmpy")
+    out = subprocess.run(
+        [str(fmpy_cli), "info", str(path)], check=True, capture_output=True, text=True
+    )
+    return out.stdout
+
+
+def _info_field(text: str, label: str) -> str:
+    for line in text.splitlines():
+        if line.strip().startswith(label):
+            return line.strip()[len(label) :].strip()
+    raise AssertionError(f"fmpy info shows no {label!r}:\n{text}")
+
+
+@pytest.mark.parametrize("which", ["controller", "plant"])
+def test_fmpy_info_shows_descriptions_units_and_default_experiment(
+    which: str, controller_fmu: Path, plant_fmu: Path
+) -> None:
+    path = controller_fmu if which == "controller" else plant_fmu
+    md = read_model_description(path)
+    text = _fmpy_info(path)
+    assert _info_field(text, "FMI Type") == "Co-Simulation"
+    assert _info_field(text, "Description") == md.description
+    assert len(md.description) > 40
+    with zipfile.ZipFile(path) as z:
+        shipped = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")})
+    assert "linux64" in shipped
+    assert _info_field(text, "Platforms") == ", ".join(shipped)
+    assert _info_field(text, "Start Time") == "0"
+    assert float(_info_field(text, "Stop Time")) == float(md.defaultExperiment.stopTime) > 0
+    assert _info_field(text, "Step Size") == "0.001"
+    # Every input and output is listed with its unit and its description.
+    table = text.split("Variables (input, output)", 1)[1].splitlines()
+    shown = 0
+    for v in md.modelVariables:
+        if v.causality not in ("input", "output"):
+            continue
+        line = next((row for row in table if row.split()[:1] == [v.name]), None)
+        assert line is not None, f"{v.name} missing from fmpy info"
+        assert v.description and v.description[:30] in line, line
+        if v.type == "Real":
+            assert v.unit, f"{v.name} has no unit"
+            assert f" {v.unit} " in line, line
+        shown += 1
+    assert shown == (13 if which == "controller" else 20)
+
+
+# ----- SSP ---------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def ssp() -> Path:
+    if not SSP.is_file():
+        pytest.fail(f"{SSP} not found: run `cargo fmu build` first", pytrace=False)
+    return SSP
+
+
+def _components(path: Path):
+    ssd = read_ssd(str(path))  # validates against the SSP 1.0 schema
+    return ssd, {c.name: c for c in ssd.system.elements}
+
+
+def test_ssp_structure(ssp: Path) -> None:
+    ssd, comps = _components(ssp)
+    assert ssd.version == "1.0" and ssd.name == "ClosedLoop"
+    assert {n: c.source for n, c in comps.items()} == {
+        "controller": "resources/AltitudeController.fmu",
+        "plant": "resources/QuadrotorPlant.fmu",
+    }
+    with zipfile.ZipFile(ssp) as z:
+        names = set(z.namelist())
+        assert {"SystemStructure.ssd", "resources/S2.ssv"} <= names
+        # The FMUs inside are the shipped ones, byte for byte.
+        for n, c in comps.items():
+            fmu = REPO_ROOT / "target" / "fmu" / Path(c.source).name
+            assert z.read(c.source) == fmu.read_bytes(), c.source
+    conns = {
+        (c.startElement, c.startConnector, c.endElement, c.endConnector)
+        for c in ssd.system.connections
+    }
+    assert conns == {
+        ("plant", "z", "controller", "z"),
+        ("plant", "vz", "controller", "vz"),
+        ("plant", "phi", "controller", "phi"),
+        ("plant", "theta", "controller", "theta"),
+        ("controller", "thrust", "plant", "thrust"),
+    }
+    # Every connector is a variable of its FMU with the same causality.
+    variables = {}
+    for n, c in comps.items():
+        md = read_model_description(str(REPO_ROOT / "target" / "fmu" / Path(c.source).name))
+        variables[n] = {v.name: v for v in md.modelVariables}
+        for conn in c.connectors:
+            assert variables[n][conn.name].causality == conn.kind, (n, conn.name)
+    # The parameter set is S2, each name a parameter (or, for z_ref, an input) of its component.
+    (binding,) = ssd.system.parameterBindings
+    (pset,) = binding.parameterValues
+    values = {p.name: float(p.value) for p in pset.parameters}
+    assert values == {
+        "controller.z_ref": 5.0,
+        "controller.m_hat_start": 2.0,
+        "plant.m_start": 2.0,
+        "plant.z_start": 5.0,
+        "plant.load_time_1": 20.0,
+        "plant.load_delta_1": 1.0,
+        "plant.load_time_2": 40.0,
+        "plant.load_delta_2": -0.5,
+    }
+    for name in values:
+        comp, var = name.split(".", 1)
+        v = variables[comp][var]
+        assert v.causality in ("parameter", "input"), name
+    # z_ref is bound, not connected: no connector a master would overwrite with 0.
+    assert "z_ref" not in {c.name for c in comps["controller"].connectors}
+
+
+class _Fmu:
+    """One FMU instance through fmpy's FMU2Slave, variables by name."""
+
+    def __init__(self, fmu: Path, name: str) -> None:
+        md = read_model_description(str(fmu))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.slave = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=extract(str(fmu)),
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        self.slave.instantiate()
+
+    def set(self, names, values) -> None:
+        self.slave.setReal([self.vr[n] for n in names], [float(x) for x in values])
+
+    def get(self, names) -> list[float]:
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    def free(self) -> None:
+        self.slave.terminate()
+        self.slave.freeInstance()
+
+
+def _parameters(ssp: Path) -> dict[str, dict[str, float]]:
+    ssd, _ = _components(ssp)
+    out: dict[str, dict[str, float]] = {"controller": {}, "plant": {}}
+    for p in ssd.system.parameterBindings[0].parameterValues[0].parameters:
+        comp, var = p.name.split(".", 1)
+        out[comp][var] = float(p.value)
+    return out
+
+
+def _fmus() -> tuple[Path, Path]:
+    return (
+        REPO_ROOT / "target" / "fmu" / "AltitudeController.fmu",
+        REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu",
+    )
+
+
+CTRL_OUT = ("thrust", "m_hat", "d_hat", "s", "e")
+PLANT_OUT = ("z", "vz", "az", "phi", "theta", "mass", "d")
+
+
+def _jacobi(ssp: Path, zero_start: bool) -> dict[str, np.ndarray]:
+    """fmpy's SSP master as read from its source (zero_start=True), or the same with the
+    connectors initialised from the FMUs' initial outputs (controller initialised with the
+    plant's initial outputs, as the Gauss-Seidel master does)."""
+    params = _parameters(ssp)
+    cpath, ppath = _fmus()
+    ctrl, plant = _Fmu(cpath, "controller"), _Fmu(ppath, "plant")
+    for f, name in ((ctrl, "controller"), (plant, "plant")):
+        f.slave.setupExperiment(startTime=0.0)
+        f.set(params[name].keys(), params[name].values())
+    plant.slave.enterInitializationMode()
+    plant.slave.exitInitializationMode()
+    ctrl.slave.enterInitializationMode()
+    if not zero_start:
+        ctrl.set(SENSED, plant.get(SENSED))
+    ctrl.slave.exitInitializationMode()
+    if zero_start:
+        sensed, thrust = [0.0] * 4, 0.0
+    else:
+        sensed, thrust = plant.get(SENSED), ctrl.get(["thrust"])[0]
+    rows = []
+    time = 0.0
+    while time < STOP:
+        ctrl.set(SENSED, sensed)
+        ctrl.slave.doStep(currentCommunicationPoint=time, communicationStepSize=H)
+        u = ctrl.get(CTRL_OUT)
+        plant.set(["thrust"], [thrust])
+        plant.slave.doStep(currentCommunicationPoint=time, communicationStepSize=H)
+        y = plant.get(PLANT_OUT)
+        thrust, sensed = u[0], [y[0], y[1], y[3], y[4]]  # connections after all steps
+        rows.append([time, *u, *y])
+        time += H
+    ctrl.free()
+    plant.free()
+    return _columns(rows)
+
+
+def _gauss_seidel(ssp: Path) -> dict[str, np.ndarray]:
+    """S2 with the project's master (SPEC section 4): controller first, its thrust applied to
+    the plant over the same step."""
+    params = _parameters(ssp)
+    cpath, ppath = _fmus()
+    ctrl, plant = _Fmu(cpath, "controller"), _Fmu(ppath, "plant")
+    plant.slave.setupExperiment(startTime=0.0)
+    plant.slave.enterInitializationMode()
+    plant.set(params["plant"].keys(), params["plant"].values())
+    plant.slave.exitInitializationMode()
+    ctrl.slave.setupExperiment(startTime=0.0)
+    ctrl.slave.enterInitializationMode()
+    ctrl.set(params["controller"].keys(), params["controller"].values())
+    ctrl.set(SENSED, plant.get(SENSED))
+    ctrl.slave.exitInitializationMode()
+    rows = []
+    for k in range(round(STOP / H)):
+        tc = k * H
+        ctrl.set(SENSED, plant.get(SENSED))
+        ctrl.slave.doStep(currentCommunicationPoint=tc, communicationStepSize=H)
+        u = ctrl.get(CTRL_OUT)
+        plant.set(["thrust"], u[:1])
+        plant.slave.doStep(currentCommunicationPoint=tc, communicationStepSize=H)
+        rows.append([tc, *u, *plant.get(PLANT_OUT)])
+    ctrl.free()
+    plant.free()
+    return _columns(rows)
+
+
+def _columns(rows) -> dict[str, np.ndarray]:
+    a = np.array(rows)
+    names = ["time", *(f"controller.{n}" for n in CTRL_OUT), *(f"plant.{n}" for n in PLANT_OUT)]
+    return {n: a[:, i] for i, n in enumerate(names)}
+
+
+@pytest.fixture(scope="module")
+def runs(ssp: Path) -> dict[str, dict[str, np.ndarray]]:
+    ssd, _ = _components(ssp)
+    pset = ssd.system.parameterBindings[0].parameterValues[0]
+    res = simulate_ssp(str(ssp), start_time=0.0, stop_time=STOP, step_size=H, parameter_set=pset)
+    fmpy_run = {n: np.asarray(res[n], dtype=float) for n in res.dtype.names}
+    return {
+        "ssp": fmpy_run,
+        "jacobi_zero": _jacobi(ssp, zero_start=True),
+        "jacobi_init": _jacobi(ssp, zero_start=False),
+        "gs": _gauss_seidel(ssp),
+    }
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))))
+
+
+def test_ssp_simulation_is_fmpys_jacobi_master_on_s2(runs) -> None:
+    ssp, mine = runs["ssp"], runs["jacobi_zero"]
+    assert len(ssp["time"]) == len(mine["time"]) == round(STOP / H)
+    assert _rel(ssp["time"], mine["time"]) == 0.0
+    for name in mine:
+        if name in ssp:
+            assert _rel(ssp[name], mine[name]) <= 1e-12, name
+    # The S2 parameters reached the FMUs: the mass is 2 kg, then 3 kg after the 20 s event.
+    assert ssp["plant.mass"][0] == 2.0 and ssp["plant.mass"][-1] == 3.0
+    # The zero start: the controller's first sample saw z = 0 and asked for the step thrust.
+    assert ssp["controller.thrust"][0] > 300.0
+
+
+def _window(run, a: float, b: float) -> np.ndarray:
+    t = run["time"]
+    return (t >= a - 1e-9) & (t < b - 1e-9)
+
+
+def test_ssp_simulation_against_gauss_seidel(runs) -> None:
+    gs, ssp, init = runs["gs"], runs["ssp"], runs["jacobi_init"]
+    z, vz, u = "plant.z", "plant.vz", "controller.thrust"
+    before = _window(gs, 0.0, 20.0)
+    # Jacobi with a proper start equals Gauss-Seidel until the first event: the difference
+    # before it is the zero start alone.
+    for name in (z, vz, u, "controller.m_hat"):
+        assert _rel(init[name][before], gs[name][before]) <= 1e-12, name
+
+    # Start-up: bounded by the one-step kick of the zero start.
+    g, m0, a0 = 9.8, 2.0, 10.0
+    u0 = ssp[u][0]
+    kick = (u0 / m0 - g) * H - g * H
+    start = _window(gs, 0.0, 10.0)
+    dvz = np.max(np.abs(ssp[vz][start] - gs[vz][start]))
+    dz = np.max(np.abs(ssp[z][start] - gs[z][start]))
+    print(f"start-up: kick {kick:.4f} m/s, |dvz| {dvz:.4f} m/s, |dz| {dz * 1e3:.2f} mm")
+    assert 0.1 < kick and dvz <= 1.1 * kick
+    assert dz <= kick / a0
+
+    # Hover again before the event: z, vz, thrust back to the Gauss-Seidel values.
+    hover = _window(gs, 10.0, 20.0)
+    for name in (z, vz, u):
+        assert _rel(ssp[name][hover], gs[name][hover]) <= 1e-12, name
+
+    # The event: the one-step delay of the thrust, a shift of about one step.
+    event = _window(gs, 20.0, STOP)
+    az = np.gradient(gs[vz], H)
+    du = np.abs(np.diff(gs[u], prepend=gs[u][0])) / H
+    for name, rate in ((z, gs[vz]), (vz, az), (u, du)):
+        bound = 2 * H * np.max(np.abs(rate[event]))
+        diff = np.max(np.abs(ssp[name][event] - gs[name][event]))
+        print(f"event: |d {name}| {diff:.3e} <= 2 h max|d/dt| = {bound:.3e}")
+        assert 0 < diff <= bound, name
