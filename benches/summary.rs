@@ -1,11 +1,15 @@
-//! The ratios of issue 5, measured in ONE process: every case is timed with `Instant` over a
-//! batch of iterations, the cases interleaved round after round, so that a burst of load from
-//! other processes hits all of them alike. Per case the median over the rounds is the figure;
-//! the ratios are computed per round and their median and spread (min-max) are printed.
+//! The ratios of issue 5, measured in ONE process: every case is timed over a batch of
+//! iterations, the cases interleaved round after round, so that a burst of load from other
+//! processes hits all of them alike. Per case the median over the rounds is the figure; the ratios
+//! are computed per round and their median and spread (min-max) are printed. The clock is the
+//! thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`: time the thread spends preempted by other
+//! processes is not counted) and the wall clock where that is not available, or with
+//! `HOVERLOAD_BENCH_CLOCK=wall`.
 //!
 //! `cargo bench -p hoverload --bench summary` (after `cargo fmu build` and
 //! `cargo build --release -p probe-fmu`). Environment: `HOVERLOAD_BENCH_ROUNDS` (default 31),
-//! `HOVERLOAD_BENCH_ITERS` (iterations per case and round, default 200000).
+//! `HOVERLOAD_BENCH_ITERS` (iterations per case and round, default 200000),
+//! `HOVERLOAD_BENCH_ONLY` (run only the cases whose name contains it, untimed: for callgrind).
 
 mod common;
 
@@ -13,6 +17,61 @@ use common::*;
 use std::hint::black_box;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// Nanoseconds of CPU time of the calling thread (Linux), `None` elsewhere or when it fails.
+#[cfg(target_os = "linux")]
+fn thread_cpu_ns() -> Option<u64> {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid out-pointer; the clock id is Linux's.
+    let ok = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    ok.then(|| t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_ns() -> Option<u64> {
+    None
+}
+
+/// The clock of the rounds: thread CPU time unless unavailable or `HOVERLOAD_BENCH_CLOCK=wall`.
+struct Clock {
+    cpu: bool,
+    start: Instant,
+}
+
+impl Clock {
+    fn new() -> Self {
+        let wall = std::env::var("HOVERLOAD_BENCH_CLOCK").is_ok_and(|v| v == "wall");
+        Clock {
+            cpu: !wall && thread_cpu_ns().is_some(),
+            start: Instant::now(),
+        }
+    }
+    fn name(&self) -> &'static str {
+        if self.cpu {
+            "thread CPU time"
+        } else {
+            "wall clock"
+        }
+    }
+    fn now_ns(&self) -> u64 {
+        match self.cpu.then(thread_cpu_ns).flatten() {
+            Some(ns) => ns,
+            None => self.start.elapsed().as_nanos() as u64,
+        }
+    }
+}
 
 struct Case {
     name: &'static str,
@@ -195,7 +254,18 @@ fn main() {
         }),
     ];
 
+    // Profiling mode: run the cases whose name contains HOVERLOAD_BENCH_ONLY for exactly
+    // HOVERLOAD_BENCH_ITERS iterations, untimed (for valgrind --tool=callgrind: the difference of
+    // two runs with different counts is the cost of those iterations; see BENCHMARKS.md).
+    if let Ok(only) = std::env::var("HOVERLOAD_BENCH_ONLY") {
+        for c in cases.iter_mut().filter(|c| c.name.contains(only.as_str())) {
+            (c.run)(iters);
+        }
+        return;
+    }
+
     // Warm-up, then the rounds.
+    let clock = Clock::new();
     for c in cases.iter_mut() {
         (c.run)(iters / 10);
     }
@@ -207,9 +277,9 @@ fn main() {
             } else {
                 iters
             };
-            let t0 = Instant::now();
+            let t0 = clock.now_ns();
             (c.run)(n);
-            c.ns.push(t0.elapsed().as_nanos() as f64 / n as f64);
+            c.ns.push((clock.now_ns() - t0) as f64 / n as f64);
         }
     }
     drop(ctrl_for_state);
@@ -217,7 +287,8 @@ fn main() {
 
     println!();
     println!(
-        "hoverload summary: {rounds} rounds x {iters} iterations per case, cases interleaved in one process"
+        "hoverload summary: {rounds} rounds x {iters} iterations per case, cases interleaved in one process, {}",
+        clock.name()
     );
     println!(
         "{:<44} {:>9} {:>9} {:>9} {:>8}  target",

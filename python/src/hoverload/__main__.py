@@ -62,9 +62,9 @@ def _parser() -> argparse.ArgumentParser:
         rep.add_argument("--no-csv", action="store_true", help="do not write the per-run CSV/JSON files")
         _common(rep)
     bench = sub.add_parser("bench", help="time S2 through the harness against fmpy's call floor (BENCHMARKS.md)")
-    bench.add_argument("--rounds", type=int, default=25, help="interleaved rounds of floor and closed loop (default 25)")
-    bench.add_argument("--duration", type=float, default=3.0,
-                       help="seconds of S2 flown per round, at 1 ms (default 3; 60 flies all of S2)")
+    bench.add_argument("--rounds", type=int, default=11, help="interleaved rounds of closed loop and floor (default 11)")
+    bench.add_argument("--duration", type=float, default=None,
+                       help="seconds of S2 flown per round, at 1 ms (default: all of it, 60 s)")
     bench.add_argument("--probe-fmu", type=Path, default=None,
                        help="the trivial FMU of the floor (default: `cargo fmu probe-fmu` builds target/fmu/test/Probe.fmu)")
     bench.add_argument("--fmu", type=Path, default=DEFAULT_FMU, help=f"controller FMU (default {DEFAULT_FMU})")
@@ -199,7 +199,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    if args.rounds < 1 or not args.duration > 0:
+    if args.rounds < 1 or (args.duration is not None and not args.duration > 0):
         raise UsageError("--rounds must be >= 1 and --duration > 0")
     for kind, path in (("controller", args.fmu), ("plant", args.plant_fmu)):
         if not path.is_file():

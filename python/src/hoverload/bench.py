@@ -157,13 +157,14 @@ class BenchResult:
 
 
 def run_bench(
-    rounds: int = 5,
+    rounds: int = 11,
     duration: float | None = None,
     probe_fmu: str | PathLike[str] | None = None,
     controller_fmu: str | PathLike[str] | None = None,
     plant_fmu: str | PathLike[str] | None = None,
 ) -> BenchResult:
-    """``rounds`` x (floor, closed loop), interleaved, after one warm-up round of each."""
+    """``rounds`` x (closed loop, floor), interleaved, after a warm-up of each; ``duration``
+    (default all of S2, 60 s) is flown per round, and the floor makes as many steps."""
     probe = Path(probe_fmu) if probe_fmu is not None else build_probe_fmu()
     closed_loop(controller_fmu, plant_fmu, duration=1.0)  # warm-up (imports, caches)
     call_floor(probe, 1000)
@@ -211,6 +212,8 @@ def format_result(r: BenchResult) -> str:
         f"  fmpy call floor (7 calls, Probe FMU)       {us(floor_cpu)}   {us([t.wall for t in r.floor])}",
         f"  closed loop S2 through the harness         {us(loop_cpu)}   {us([t.wall for t in r.loop])}",
         f"  closed loop / floor (per round)            {ratio(r.ratios)}   {ratio(r.wall_ratios)}",
+        f"  fastest round / fastest round              {min(loop_cpu) / min(floor_cpu):.3f}x"
+        f"                     {min(t.wall for t in r.loop) / min(t.wall for t in r.floor):.3f}x",
         f"  target closed loop / floor <= 1.3x (CPU time): {verdict};"
         f" floor per FMI call {statistics.median(floor_cpu) / CALLS_PER_STEP * 1e9:.0f} ns",
     ]

@@ -589,12 +589,16 @@ def fly(
 
     width = len(RECORD_FIELDS)
     row = (ctypes.c_double * width)()
-    row_np = np.frombuffer(row, dtype=np.float64)
     plant_out = (ctypes.c_double * len(PLANT_OUTPUTS)).from_buffer(row, 8 * _PLANT_OUT_AT)
     ctrl_in = (ctypes.c_double * len(_CTRL_IN_ORDER)).from_buffer(row, 8 * _CTRL_IN_AT)
     ctrl_out = (ctypes.c_double * len(CONTROLLER_REAL_OUTPUTS)).from_buffer(row, 8 * _CTRL_OUT_AT)
     sat = (ctypes.c_int * 1)()
     buf = np.empty((n, width), dtype=np.float64)
+    # Each step's row goes into the record with one byte-slice copy (cheaper per call than numpy's
+    # buf[k] = row); the time and step columns, which no FMU reads, are filled after the loop.
+    buf_bytes = memoryview(buf).cast("B")
+    row_bytes = memoryview(row).cast("B")
+    stride = 8 * width
     i_time, i_step, i_z, i_vz = _COL["time"], _COL["step"], _COL["z"], _COL["vz"]
     i_zm, i_vzm, i_zref, i_sat, i_thrust = _COL["z_meas"], _COL["vz_meas"], _COL["z_ref"], _COL["saturated"], _COL["thrust"]
 
@@ -636,8 +640,6 @@ def fly(
                 for k in range(k0, min(n, k0 + progress_every)):
                     tc = ts[k]
                     h = hs[k]
-                    row[i_time] = tc
-                    row[i_step] = h
                     row[i_zm] = row[i_z] + nz[k]
                     row[i_vzm] = row[i_vz] + nv[k]
                     row[i_zref] = z_ref[k]
@@ -650,7 +652,8 @@ def fly(
                     if (status := c_getb(cc, cvr_sat, 1, sat)) > 1:
                         raise _StepFailure(ctrl, "fmi2GetBoolean", status)
                     row[i_sat] = sat[0]
-                    buf[k] = row_np
+                    o = k * stride
+                    buf_bytes[o : o + stride] = row_bytes
                     advance(tc, h, ts[k + 1], row[i_thrust])
                 if progress is not None:
                     progress(min(n, k0 + progress_every), n)
@@ -670,6 +673,10 @@ def fly(
         plant_description = pl.describe()
         controller_guid = ctrl.model_description.guid
 
+    buf_bytes.release()
+    row_bytes.release()
+    buf[:, i_time] = ts[:n]
+    buf[:, i_step] = hs
     record = np.empty(n, dtype=RECORD_DTYPE)
     for j, (name, _) in enumerate(RECORD_FIELDS):
         record[name] = buf[:, j] != 0.0 if name == "saturated" else buf[:, j]

@@ -414,6 +414,19 @@ pub fn advance(
     inp: &Inputs,
     p: &Params,
 ) -> Result<(State, u64), StepError> {
+    advance_with(&mut Rotations::default(), t0, t1, y0, inp, p)
+}
+
+/// [`advance`] with the rotation matrices shared through `rot` (same result); `rot` then holds
+/// the matrix of the last attitude, which the outputs at `t1` can reuse.
+pub fn advance_with(
+    rot: &mut Rotations,
+    t0: f64,
+    t1: f64,
+    y0: &State,
+    inp: &Inputs,
+    p: &Params,
+) -> Result<(State, u64), StepError> {
     let mut y = *y0;
     if p.motor_tau <= 0.0 {
         // No lag: the acting thrust is the clamped command (kept in the state for a reader).
@@ -430,7 +443,6 @@ pub fn advance(
         return Err(StepError::TooLong { substeps: planned });
     }
     let mut total = 0;
-    let mut rot = Rotations::default();
     for w in pts[..n_pts].windows(2) {
         let (a, b) = (w[0], w[1]);
         let span = b - a;
@@ -445,7 +457,7 @@ pub fn advance(
         let dt = span / n as f64;
         for i in 0..n {
             let t = a + i as f64 * dt;
-            y = rk4_substep_with(&mut rot, t, dt, &y, m, inp, p);
+            y = rk4_substep_with(rot, t, dt, &y, m, inp, p);
         }
         total += n;
     }
@@ -465,10 +477,21 @@ pub fn advance(
 /// The output `az` at time `t`: the vertical acceleration of state `y` with the held inputs,
 /// 0 while the vehicle rests on the ground.
 pub fn vertical_acceleration(t: f64, y: &State, inp: &Inputs, p: &Params) -> f64 {
+    vertical_acceleration_with(&mut Rotations::default(), t, y, inp, p)
+}
+
+/// [`vertical_acceleration`] with the rotation matrix taken from (and kept in) `rot`.
+pub fn vertical_acceleration_with(
+    rot: &mut Rotations,
+    t: f64,
+    y: &State,
+    inp: &Inputs,
+    p: &Params,
+) -> f64 {
     let m = mass(t, p);
     if resting(t, y, m, inp, p) {
         0.0
     } else {
-        derivative(t, y, m, inp, p)[VZ]
+        derivative_with(rot, t, y, m, inp, p)[VZ]
     }
 }

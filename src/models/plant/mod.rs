@@ -74,6 +74,11 @@ impl QuadrotorPlant {
 
     /// Set the outputs from the state at time `t` and the held inputs.
     fn set_outputs(&mut self, t: f64) {
+        self.set_outputs_with(t, &mut dynamics::Rotations::default());
+    }
+
+    /// [`QuadrotorPlant::set_outputs`] reusing the rotation matrix of the step just taken.
+    fn set_outputs_with(&mut self, t: f64, rot: &mut dynamics::Rotations) {
         let (y, p, inp) = (&self.state, &self.params, &self.inputs);
         self.outputs = Outputs {
             x: y[dynamics::X],
@@ -82,7 +87,7 @@ impl QuadrotorPlant {
             vx: y[dynamics::VX],
             vy: y[dynamics::VY],
             vz: y[dynamics::VZ],
-            az: dynamics::vertical_acceleration(t, y, inp, p),
+            az: dynamics::vertical_acceleration_with(rot, t, y, inp, p),
             phi: y[dynamics::PHI],
             theta: y[dynamics::THETA],
             psi: y[dynamics::PSI],
@@ -146,7 +151,15 @@ impl Model for QuadrotorPlant {
 
     fn do_step(&mut self, time: f64, h: f64, ctx: &mut StepContext<'_>) -> StepOutcome {
         let t1 = time + h;
-        let (y, _) = match dynamics::advance(time, t1, &self.state, &self.inputs, &self.params) {
+        let mut rot = dynamics::Rotations::default();
+        let (y, _) = match dynamics::advance_with(
+            &mut rot,
+            time,
+            t1,
+            &self.state,
+            &self.inputs,
+            &self.params,
+        ) {
             Ok(done) => done,
             Err(why) => {
                 // Too long a step changed nothing: the master may restore an FMU state and retry
@@ -176,7 +189,7 @@ impl Model for QuadrotorPlant {
             }
         }
         self.state = y;
-        self.set_outputs(t1);
+        self.set_outputs_with(t1, &mut rot);
         StepOutcome::Completed
     }
 
