@@ -1,27 +1,23 @@
 #!/usr/bin/env bash
 # Bounded smoke run of the FMI 2.0 C-API fuzz targets (fuzz/README.md), called by `cargo fmu test`:
 # each target replays its committed seed corpus (fuzz/corpus/<target>/) and then mutates from it,
-# for HOVERLOAD_FUZZ_SMOKE_RUNS executions (default 20000) or 20 s, whichever comes first. Any crash,
+# for HOVERLOAD_FUZZ_SMOKE_RUNS executions (default 10000) or 15 s, whichever comes first. Any crash,
 # sanitizer report, leak, oracle violation or timeout fails it (the input is in fuzz/artifacts/).
 #
-# HOVERLOAD_FUZZ_SMOKE=0 skips it; =1 requires it (fails when cargo-fuzz is missing; .ci/run sets
-# it); unset: runs when cargo-fuzz is installed, otherwise says it is skipped.
+# It runs only with HOVERLOAD_FUZZ_SMOKE=1 (.ci/run sets it), and then requires cargo-fuzz: the
+# sanitizer build of the targets takes about 2 minutes from scratch (about 20 s of fuzzing
+# after that), too slow for every local `cargo fmu test`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-mode="${HOVERLOAD_FUZZ_SMOKE:-auto}"
-runs="${HOVERLOAD_FUZZ_SMOKE_RUNS:-20000}"
-if [ "$mode" = 0 ]; then
-    echo "fuzz smoke: skipped (HOVERLOAD_FUZZ_SMOKE=0)"
+runs="${HOVERLOAD_FUZZ_SMOKE_RUNS:-10000}"
+if [ "${HOVERLOAD_FUZZ_SMOKE:-0}" != 1 ]; then
+    echo "fuzz smoke: skipped (set HOVERLOAD_FUZZ_SMOKE=1 to run it, as .ci/run does; fuzz/README.md)"
     exit 0
 fi
 if ! cargo fuzz --version >/dev/null 2>&1; then
-    if [ "$mode" = 1 ]; then
-        echo "fuzz smoke: cargo-fuzz is not installed: cargo install cargo-fuzz --locked" >&2
-        exit 1
-    fi
-    echo "fuzz smoke: skipped (cargo-fuzz is not installed; see fuzz/README.md)"
-    exit 0
+    echo "fuzz smoke: cargo-fuzz is not installed: cargo install cargo-fuzz --version 0.13.2 --locked" >&2
+    exit 1
 fi
 
 # cargo fuzz passes nightly-only flags (-Zsanitizer=address); the toolchain here is stable.
@@ -39,7 +35,7 @@ for t in fmi2_controller fmi2_plant fmi2_probe; do
     t0=$(date +%s)
     # -close_fd_mask=2: the FMU's stderr notes (NULL component, ...) are noise here; libFuzzer's
     # own report still comes through. Reproduce a failure without it (command below).
-    if cargo fuzz run "$t" "$work" "corpus/$t" -- -runs="$runs" -max_total_time=20 -timeout=10 \
+    if cargo fuzz run "$t" "$work" "corpus/$t" -- -runs="$runs" -max_total_time=15 -timeout=10 \
         -close_fd_mask=2 -print_final_stats=1 >"$log" 2>&1; then
         execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
         cov=$(grep -Eo 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)

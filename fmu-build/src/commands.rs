@@ -428,8 +428,8 @@ pub fn test(root: &Path) -> Result<(), String> {
             .args(["-m", "pytest", "-q", "tests/python"]),
         "pytest tests/python",
     )?;
-    // Bounded smoke of the C-API fuzz targets (fuzz/README.md): runs when cargo-fuzz is installed;
-    // HOVERLOAD_FUZZ_SMOKE=0 skips it, =1 (set by .ci/run) requires it.
+    // Bounded smoke of the C-API fuzz targets (fuzz/README.md): only with HOVERLOAD_FUZZ_SMOKE=1
+    // (set by .ci/run, which installs cargo-fuzz); the sanitizer build alone takes ~2 minutes.
     run(
         Command::new("bash")
             .current_dir(root)
