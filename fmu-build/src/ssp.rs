@@ -1,18 +1,32 @@
 //! `target/fmu/ClosedLoop.ssp`: the closed loop of the two FMUs as an SSP 1.0 package
 //! (System Structure and Parameterization): `SystemStructure.ssd` with both FMUs as
-//! components, their connections and a binding to the parameter set of scenario S2
-//! (`resources/S2.ssv`), and the FMUs themselves under `resources/`.
+//! components, their connections, each component bound to its part of the parameter set of
+//! scenario S2 (`resources/S2_controller.ssv`, `resources/S2_plant.ssv`), and the FMUs
+//! themselves under `resources/`.
 //!
-//! `ssd:System` ends with OMSimulator's vendor annotation (`ssc:Annotation type="org.openmodelica"`,
-//! `oms:FixedStepMaster description="oms-ma"` with the communication step): OMSimulator 3.0 takes
-//! the master of a system only from it and refuses the system without it; SSP 1.0 lets any tool
-//! put its own elements in an annotation (`xs:any`, `processContents="lax"`), so other importers
-//! and the schema ignore it.
+//! Where each importer looks (read in their sources, see README "The closed loop as SSP"):
+//!
+//! - The parameters are bound on each `ssd:Component` (its `ssd:ParameterBindings` after its
+//!   `ssd:Connectors`, one parameter set per component, names relative to the component). OSP's
+//!   libcosim applies only component bindings (a system-level binding is ignored: the vehicle sat
+//!   on the ground); OMSimulator reads both forms.
+//! - `ssd:System` ends with OMSimulator's vendor annotation (`ssc:Annotation
+//!   type="org.openmodelica"`, `oms:FixedStepMaster description="oms-ma"` with the
+//!   communication step): OMSimulator 3.0 takes the master of a system only from it.
+//! - `ssd:DefaultExperiment` carries, in this order, OMSimulator's annotation
+//!   (`oms:SimulationInformation` with the result file, logging interval and buffer size it would
+//!   otherwise default to; without it OMSimulator warns "Wrong/deprecated content detected") and
+//!   libcosim's (`com.opensimulationplatform`, `osp:FixedStepAlgorithm` with the base step).
+//!   OMSimulator reads only the first `ssc:Annotation` of an `ssd:Annotations`, so its own comes
+//!   first; libcosim goes through all of them by type.
+//!
+//! SSP 1.0 lets any tool put its own elements in an annotation (`xs:any`,
+//! `processContents="lax"`), so other importers and the schema ignore them.
 //!
 //! The controller's reference `z_ref` is an input of the FMU; it is given its constant 5 m as a
 //! start value through the parameter binding (SSP 1.0 allows bindings for inputs: "start values
-//! of other variables ... causality = input"), and it has no connector, so no master overwrites
-//! it with an unconnected connector's value.
+//! of other variables ... causality = input"; libcosim accepts parameters and inputs), and it has
+//! no connector, so no master overwrites it with an unconnected connector's value.
 
 use crate::description::real;
 use crate::package::{self, Entry};
@@ -29,6 +43,11 @@ const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// OMSimulator's namespace for its annotations (as its own SSP export declares it).
 const OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+/// OSP's namespace for libcosim's annotations (its `OSPAnnotations.xsd`).
+const OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+
+/// The default experiment of the system [s]: S2's 60 s.
+pub const STOP_TIME: f64 = 60.0;
 
 /// The communication step of the system [s]: S2's (SPEC section 4), the FMUs' default.
 pub const STEP_SIZE: f64 = 0.001;
@@ -53,7 +72,7 @@ const CONTROLLER_CONNECTORS: &[&str] = &[
 const PLANT_CONNECTORS: &[&str] = &["thrust", "z", "vz", "az", "phi", "theta", "mass", "d"];
 
 /// Scenario S2 (SPEC section 4): (component, variable, value). The controller's law is its
-/// default (lrsmc) and is not bound.
+/// default (lrsmc) and is not bound (it is an Enumeration, which libcosim does not read).
 pub const S2_PARAMETERS: &[(&str, &str, f64)] = &[
     (CONTROLLER, "z_ref", 5.0),
     (CONTROLLER, "m_hat_start", 2.0),
@@ -131,7 +150,21 @@ fn component<M: Model>(x: &mut Xml, name: &str, connectors: &[&str]) {
         x.close("ssd:Connector");
     }
     x.close("ssd:Connectors");
+    x.open("ssd:ParameterBindings", NONE);
+    x.empty(
+        "ssd:ParameterBinding",
+        &[
+            ("type", "application/x-ssp-parameter-set"),
+            ("source", &parameter_set_path(name)),
+        ],
+    );
+    x.close("ssd:ParameterBindings");
     x.close("ssd:Component");
+}
+
+/// Name of the parameter set of S2 for `component` in the archive.
+pub fn parameter_set_path(component: &str) -> String {
+    format!("resources/S2_{component}.ssv")
 }
 
 fn used_units(units: impl Iterator<Item = &'static str>) -> Vec<&'static str> {
@@ -161,6 +194,36 @@ fn oms_master_annotation(x: &mut Xml) {
     x.close("ssd:Annotations");
 }
 
+/// The importers' settings of the default experiment, in `ssd:Annotations` (the only child of
+/// `ssd:DefaultExperiment`): OMSimulator's first (it reads only the first `ssc:Annotation`), its
+/// `oms:SimulationInformation` with the values OMSimulator itself defaults to (result file
+/// `<model>_res.mat`, logging every step, buffer of 10 steps; no signal filter: inputs and outputs
+/// are recorded), then libcosim's fixed-step algorithm at [`STEP_SIZE`].
+fn default_experiment_annotations(x: &mut Xml) {
+    x.open("ssd:Annotations", NONE);
+    x.open("ssc:Annotation", &[("type", "org.openmodelica")]);
+    x.open("oms:Annotations", NONE);
+    x.empty(
+        "oms:SimulationInformation",
+        &[
+            ("resultFile", "ClosedLoop_res.mat"),
+            ("loggingInterval", "0"),
+            ("bufferSize", "10"),
+        ],
+    );
+    x.close("oms:Annotations");
+    x.close("ssc:Annotation");
+    x.open("ssc:Annotation", &[("type", "com.opensimulationplatform")]);
+    x.open("osp:Algorithm", NONE);
+    x.empty(
+        "osp:FixedStepAlgorithm",
+        &[("baseStepSize", &real(STEP_SIZE))],
+    );
+    x.close("osp:Algorithm");
+    x.close("ssc:Annotation");
+    x.close("ssd:Annotations");
+}
+
 /// `SystemStructure.ssd`.
 pub fn system_structure() -> String {
     let mut x = Xml::new();
@@ -172,6 +235,7 @@ pub fn system_structure() -> String {
             ("xmlns:ssd", SSD),
             ("xmlns:ssv", SSV),
             ("xmlns:oms", OMS),
+            ("xmlns:osp", OSP),
             ("version", "1.0"),
             ("name", "ClosedLoop"),
             ("generationTool", &generation_tool),
@@ -187,15 +251,6 @@ pub fn system_structure() -> String {
             "Quadrotor altitude loop: AltitudeController (LR-SMC) closing the loop around QuadrotorPlant, parameterised for scenario S2 (hover at 5 m, +1 kg at 20 s, -0.5 kg at 40 s)",
         )],
     );
-    x.open("ssd:ParameterBindings", NONE);
-    x.empty(
-        "ssd:ParameterBinding",
-        &[
-            ("type", "application/x-ssp-parameter-set"),
-            ("source", "resources/S2.ssv"),
-        ],
-    );
-    x.close("ssd:ParameterBindings");
     x.open("ssd:Elements", NONE);
     component::<AltitudeController>(&mut x, CONTROLLER, CONTROLLER_CONNECTORS);
     component::<QuadrotorPlant>(&mut x, PLANT, PLANT_CONNECTORS);
@@ -222,16 +277,20 @@ pub fn system_structure() -> String {
             .chain(PLANT_CONNECTORS.iter().map(|c| unit_of(PLANT, c))),
     );
     units_element(&mut x, "ssd", &units);
-    x.empty(
+    x.open(
         "ssd:DefaultExperiment",
-        &[("startTime", "0"), ("stopTime", "60")],
+        &[("startTime", "0"), ("stopTime", &real(STOP_TIME))],
     );
+    default_experiment_annotations(&mut x);
+    x.close("ssd:DefaultExperiment");
     x.close("ssd:SystemStructureDescription");
     x.finish()
 }
 
-/// `resources/S2.ssv`: the parameter set of scenario S2, names relative to the system.
-pub fn s2_parameter_set() -> String {
+/// `resources/S2_<component>.ssv`: the part of scenario S2's parameter set that `component`
+/// takes, names relative to the component (SSP 1.0: a component's binding names its own
+/// variables).
+pub fn s2_parameter_set(component: &str) -> String {
     let mut x = Xml::new();
     x.open(
         "ssv:ParameterSet",
@@ -242,11 +301,11 @@ pub fn s2_parameter_set() -> String {
             ("name", "S2"),
         ],
     );
+    let mine = || S2_PARAMETERS.iter().filter(|(c, _, _)| *c == component);
     x.open("ssv:Parameters", NONE);
-    for (component, name, value) in S2_PARAMETERS {
-        let full = format!("{component}.{name}");
+    for (_, name, value) in mine() {
         let value = real(*value);
-        x.open("ssv:Parameter", &[("name", &full)]);
+        x.open("ssv:Parameter", &[("name", *name)]);
         x.empty(
             "ssv:Real",
             &[
@@ -257,7 +316,7 @@ pub fn s2_parameter_set() -> String {
         x.close("ssv:Parameter");
     }
     x.close("ssv:Parameters");
-    let units = used_units(S2_PARAMETERS.iter().map(|(c, n, _)| unit_of(c, n)));
+    let units = used_units(mine().map(|(c, n, _)| unit_of(c, n)));
     units_element(&mut x, "ssv", &units);
     x.close("ssv:ParameterSet");
     x.finish()
@@ -272,8 +331,13 @@ pub fn archive(controller_fmu: Vec<u8>, plant_fmu: Vec<u8>) -> Result<Vec<u8>, S
             executable: false,
         },
         Entry {
-            path: "resources/S2.ssv".into(),
-            data: s2_parameter_set().into_bytes(),
+            path: parameter_set_path(CONTROLLER),
+            data: s2_parameter_set(CONTROLLER).into_bytes(),
+            executable: false,
+        },
+        Entry {
+            path: parameter_set_path(PLANT),
+            data: s2_parameter_set(PLANT).into_bytes(),
             executable: false,
         },
         Entry {

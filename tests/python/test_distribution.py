@@ -13,8 +13,13 @@ Gauss-Seidel master (SPEC section 4) in two ways, read from its source:
    (about 349 N) for one step, while the plant gets 0 N for its first step. That is a velocity
    kick of about 0.16 m/s at t = 2 ms.
 
-It also applies no parameter binding by itself: the SSD's binding (``resources/S2.ssv``) is read by
-fmpy's own ``read_ssd`` and handed to ``simulate_ssp(parameter_set=...)``.
+It also applies no parameter binding by itself: the components' bindings
+(``resources/S2_controller.ssv``, ``resources/S2_plant.ssv``, names relative to the component) are
+read by fmpy's own ``read_ssd``, their names prefixed with the component's, and handed to
+``simulate_ssp(parameter_set=...)``.
+
+The masters compared against are in ssp_masters.py (fmpy's Jacobi master as read from its
+source, the same with initialised connectors, the project's Gauss-Seidel master).
 
 The tests therefore check the SSP in two steps:
 
@@ -30,10 +35,14 @@ The tests therefore check the SSP in two steps:
   - start-up (t < 10 s): the kick dv = (u0/m - g) h - g h (u0: the controller's first thrust)
     bounds |delta vz| (measured 0.155 m/s for dv = 0.155 m/s), and |delta z| <= dv / a0 with the
     controller's a0 = 10 1/s (the sliding surface's rate; measured 5.1 mm <= 15.5 mm);
-  - exact hover again (10 s <= t < 20 s): z, vz and thrust equal to 1e-12 (measured: 0, 6e-16,
-    4e-15). m_hat is not compared there: the kick shifted the split between m_hat and d_hat,
-    which hover cannot identify (SPEC 2.d; 3.2e-4 kg), while m_hat*g - d_hat, i.e. the thrust,
-    is back;
+  - exact hover again (10 s <= t < 20 s): z, vz, thrust and the estimates equal to 1e-12. For
+    the estimates this follows from the adaptation law (SPEC 2.h, eq. 26): each update moves
+    d_hat by h gamma1 s and m_hat by -h gamma2 s rho, with rho = g for the `desired` regressor
+    and S2's constant reference, so I = gamma1 m_hat + gamma2 g d_hat never changes (nor while
+    the boundary layer or the anti-windup hold both). Both runs start from the same estimates,
+    hence the same I; back at hover with the same thrust m_hat g - d_hat = m g, the two
+    relations fix m_hat and d_hat: the kick leaves no memory in them. (Hover alone cannot split
+    a thrust bias into m_hat and d_hat, SPEC 2.d; the invariant does.);
   - the +1 kg event (t >= 20 s): a one-step delay of the actuation shifts the response by about
     one step, so |delta x| <= 2 h max|dx/dt| of the Gauss-Seidel run over the window, for
     x = z, vz, thrust (measured ratios to h max|dx/dt|: z 1.0, vz 0.54, thrust 1.2: factor 2 is the
@@ -49,17 +58,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import read_ssd, read_ssv
+from fmpy.ssp.ssd import ParameterSet, read_ssd, read_ssv
 from lxml import etree
+from ssp_masters import H, gauss_seidel, jacobi
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SSP = REPO_ROOT / "target" / "fmu" / "ClosedLoop.ssp"
-H = 1e-3
 STOP = 25.0  # covers the first payload event (20 s)
-SENSED = ("z", "vz", "phi", "theta")
 
 
 # ----- fmpy info -------------------------------------------------------------------------------
@@ -137,7 +144,7 @@ def test_ssp_structure(ssp: Path) -> None:
     }
     with zipfile.ZipFile(ssp) as z:
         names = set(z.namelist())
-        assert {"SystemStructure.ssd", "resources/S2.ssv"} <= names
+        assert {"SystemStructure.ssd", "resources/S2_controller.ssv", "resources/S2_plant.ssv"} <= names
         # The FMUs inside are the shipped ones, byte for byte.
         for n, c in comps.items():
             fmu = REPO_ROOT / "target" / "fmu" / Path(c.source).name
@@ -160,10 +167,19 @@ def test_ssp_structure(ssp: Path) -> None:
         variables[n] = {v.name: v for v in md.modelVariables}
         for conn in c.connectors:
             assert variables[n][conn.name].causality == conn.kind, (n, conn.name)
-    # The parameter set is S2, each name a parameter (or, for z_ref, an input) of its component.
-    (binding,) = ssd.system.parameterBindings
-    (pset,) = binding.parameterValues
-    values = {p.name: float(p.value) for p in pset.parameters}
+    # Each component binds its part of S2 (one parameter set, names relative to it), each name
+    # a parameter (or, for z_ref, an input) of its component; nothing is bound on the system.
+    assert ssd.system.parameterBindings == []
+    values = {}
+    for n, c in comps.items():
+        (binding,) = c.parameterBindings
+        assert binding.source == f"resources/S2_{n}.ssv"
+        (pset,) = binding.parameterValues
+        assert pset.name == "S2"
+        for p in pset.parameters:
+            values[f"{n}.{p.name}"] = float(p.value)
+            v = variables[n][p.name]
+            assert v.causality in ("parameter", "input"), (n, p.name)
     assert values == {
         "controller.z_ref": 5.0,
         "controller.m_hat_start": 2.0,
@@ -174,37 +190,8 @@ def test_ssp_structure(ssp: Path) -> None:
         "plant.load_time_2": 40.0,
         "plant.load_delta_2": -0.5,
     }
-    for name in values:
-        comp, var = name.split(".", 1)
-        v = variables[comp][var]
-        assert v.causality in ("parameter", "input"), name
     # z_ref is bound, not connected: no connector a master would overwrite with 0.
     assert "z_ref" not in {c.name for c in comps["controller"].connectors}
-
-
-class _Fmu:
-    """One FMU instance through fmpy's FMU2Slave, variables by name."""
-
-    def __init__(self, fmu: Path, name: str) -> None:
-        md = read_model_description(str(fmu))
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.slave = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=extract(str(fmu)),
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        self.slave.instantiate()
-
-    def set(self, names, values) -> None:
-        self.slave.setReal([self.vr[n] for n in names], [float(x) for x in values])
-
-    def get(self, names) -> list[float]:
-        return self.slave.getReal([self.vr[n] for n in names])
-
-    def free(self) -> None:
-        self.slave.terminate()
-        self.slave.freeInstance()
 
 
 NS = {
@@ -231,127 +218,55 @@ def test_ssp_names_its_master_for_omsimulator(ssp: Path) -> None:
     assert [(m.get("description"), float(m.get("stepSize"))) for m in masters] == [("oms-ma", H)]
 
 
+def s2_for_fmpy(ssp: Path) -> ParameterSet:
+    """README's workaround: the components' S2 sets read with read_ssv, each name prefixed with
+    its component's (simulate_ssp takes names relative to the system)."""
+    s2 = ParameterSet(name="S2")
+    for c in ("controller", "plant"):
+        for p in read_ssv(str(ssp), resource=f"resources/S2_{c}.ssv").parameters:
+            p.name = f"{c}.{p.name}"
+            s2.parameters.append(p)
+    return s2
+
+
+def _bound_set(ssp: Path) -> ParameterSet:
+    """The same set from read_ssd's view of the bindings (the one the other tests use)."""
+    ssd, _ = _components(ssp)
+    pset = ParameterSet(name="S2")
+    for c in ssd.system.elements:
+        for b in c.parameterBindings:
+            for s in b.parameterValues:
+                for p in s.parameters:
+                    p.name = f"{c.name}.{p.name}"
+                    pset.parameters.append(p)
+    return pset
+
+
 def test_fmpy_ssp_needs_the_parameter_set_passed(ssp: Path) -> None:
     """fmpy's simulate_ssp ignores ssd:ParameterBindings: without parameter_set the S2 values
     never reach the FMUs (z_ref and z_start stay 0: the plant rests on the ground at z = 0). The
-    README's one-line workaround reads the bound set with read_ssv and passes it; the result is
-    the S2 run of the other tests (same values bit for bit over its first 0.2 s)."""
+    README's workaround reads the bound sets with read_ssv and passes them; the result is the
+    S2 run of the other tests (same values bit for bit over its first 0.2 s)."""
     stop = 0.2
     bare = simulate_ssp(str(ssp), stop_time=stop, step_size=H)
     assert np.all(bare["plant.z"] == 0.0)
-    fixed = simulate_ssp(str(ssp), stop_time=stop, step_size=H,
-                         parameter_set=read_ssv(str(ssp), resource="resources/S2.ssv"))
-    ssd, _ = _components(ssp)
-    pset = ssd.system.parameterBindings[0].parameterValues[0]
-    ref = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=pset)
+    fixed = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=s2_for_fmpy(ssp))
+    ref = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=_bound_set(ssp))
     assert abs(fixed["plant.z"][-1] - 5.0) < 0.01
     for name in ref.dtype.names:
         assert np.array_equal(fixed[name], ref[name]), name
 
 
-def _parameters(ssp: Path) -> dict[str, dict[str, float]]:
-    ssd, _ = _components(ssp)
-    out: dict[str, dict[str, float]] = {"controller": {}, "plant": {}}
-    for p in ssd.system.parameterBindings[0].parameterValues[0].parameters:
-        comp, var = p.name.split(".", 1)
-        out[comp][var] = float(p.value)
-    return out
-
-
-def _fmus() -> tuple[Path, Path]:
-    return (
-        REPO_ROOT / "target" / "fmu" / "AltitudeController.fmu",
-        REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu",
-    )
-
-
-CTRL_OUT = ("thrust", "m_hat", "d_hat", "s", "e")
-PLANT_OUT = ("z", "vz", "az", "phi", "theta", "mass", "d")
-
-
-def _jacobi(ssp: Path, zero_start: bool) -> dict[str, np.ndarray]:
-    """fmpy's SSP master as read from its source (zero_start=True), or the same with the
-    connectors initialised from the FMUs' initial outputs (controller initialised with the
-    plant's initial outputs, as the Gauss-Seidel master does)."""
-    params = _parameters(ssp)
-    cpath, ppath = _fmus()
-    ctrl, plant = _Fmu(cpath, "controller"), _Fmu(ppath, "plant")
-    for f, name in ((ctrl, "controller"), (plant, "plant")):
-        f.slave.setupExperiment(startTime=0.0)
-        f.set(params[name].keys(), params[name].values())
-    plant.slave.enterInitializationMode()
-    plant.slave.exitInitializationMode()
-    ctrl.slave.enterInitializationMode()
-    if not zero_start:
-        ctrl.set(SENSED, plant.get(SENSED))
-    ctrl.slave.exitInitializationMode()
-    if zero_start:
-        sensed, thrust = [0.0] * 4, 0.0
-    else:
-        sensed, thrust = plant.get(SENSED), ctrl.get(["thrust"])[0]
-    rows = []
-    time = 0.0
-    while time < STOP:
-        ctrl.set(SENSED, sensed)
-        ctrl.slave.doStep(currentCommunicationPoint=time, communicationStepSize=H)
-        u = ctrl.get(CTRL_OUT)
-        plant.set(["thrust"], [thrust])
-        plant.slave.doStep(currentCommunicationPoint=time, communicationStepSize=H)
-        y = plant.get(PLANT_OUT)
-        thrust, sensed = u[0], [y[0], y[1], y[3], y[4]]  # connections after all steps
-        rows.append([time, *u, *y])
-        time += H
-    ctrl.free()
-    plant.free()
-    return _columns(rows)
-
-
-def _gauss_seidel(ssp: Path) -> dict[str, np.ndarray]:
-    """S2 with the project's master (SPEC section 4): controller first, its thrust applied to
-    the plant over the same step."""
-    params = _parameters(ssp)
-    cpath, ppath = _fmus()
-    ctrl, plant = _Fmu(cpath, "controller"), _Fmu(ppath, "plant")
-    plant.slave.setupExperiment(startTime=0.0)
-    plant.slave.enterInitializationMode()
-    plant.set(params["plant"].keys(), params["plant"].values())
-    plant.slave.exitInitializationMode()
-    ctrl.slave.setupExperiment(startTime=0.0)
-    ctrl.slave.enterInitializationMode()
-    ctrl.set(params["controller"].keys(), params["controller"].values())
-    ctrl.set(SENSED, plant.get(SENSED))
-    ctrl.slave.exitInitializationMode()
-    rows = []
-    for k in range(round(STOP / H)):
-        tc = k * H
-        ctrl.set(SENSED, plant.get(SENSED))
-        ctrl.slave.doStep(currentCommunicationPoint=tc, communicationStepSize=H)
-        u = ctrl.get(CTRL_OUT)
-        plant.set(["thrust"], u[:1])
-        plant.slave.doStep(currentCommunicationPoint=tc, communicationStepSize=H)
-        rows.append([tc, *u, *plant.get(PLANT_OUT)])
-    ctrl.free()
-    plant.free()
-    return _columns(rows)
-
-
-def _columns(rows) -> dict[str, np.ndarray]:
-    a = np.array(rows)
-    names = ["time", *(f"controller.{n}" for n in CTRL_OUT), *(f"plant.{n}" for n in PLANT_OUT)]
-    return {n: a[:, i] for i, n in enumerate(names)}
-
-
 @pytest.fixture(scope="module")
 def runs(ssp: Path) -> dict[str, dict[str, np.ndarray]]:
-    ssd, _ = _components(ssp)
-    pset = ssd.system.parameterBindings[0].parameterValues[0]
+    pset = _bound_set(ssp)
     res = simulate_ssp(str(ssp), start_time=0.0, stop_time=STOP, step_size=H, parameter_set=pset)
     fmpy_run = {n: np.asarray(res[n], dtype=float) for n in res.dtype.names}
     return {
         "ssp": fmpy_run,
-        "jacobi_zero": _jacobi(ssp, zero_start=True),
-        "jacobi_init": _jacobi(ssp, zero_start=False),
-        "gs": _gauss_seidel(ssp),
+        "jacobi_zero": jacobi(ssp, STOP, start="zero", clock="added"),
+        "jacobi_init": jacobi(ssp, STOP, start="initialised", clock="added"),
+        "gs": gauss_seidel(ssp, STOP),
     }
 
 
@@ -397,9 +312,10 @@ def test_ssp_simulation_against_gauss_seidel(runs) -> None:
     assert 0.1 < kick and dvz <= 1.1 * kick
     assert dz <= kick / a0
 
-    # Hover again before the event: z, vz, thrust back to the Gauss-Seidel values.
+    # Hover again before the event: z, vz, thrust and the estimates back to the Gauss-Seidel
+    # values (the estimates by the invariant of the adaptation law, module docstring).
     hover = _window(gs, 10.0, 20.0)
-    for name in (z, vz, u):
+    for name in (z, vz, u, "controller.m_hat", "controller.d_hat"):
         assert _rel(ssp[name][hover], gs[name][hover]) <= 1e-12, name
 
     # The event: the one-step delay of the thrust, a shift of about one step.
