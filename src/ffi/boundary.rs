@@ -67,8 +67,9 @@ fn caught<S, R: PanicDefault>(
 
 /// The path of every call on an instance, written once: the handle check (`invalid` when
 /// the pointer is not a live instance of this model and version), the call guard (`busy`
-/// when another call is running on it), then `body` inside the panic boundary (`panicked`
-/// tells the instance, which then refuses everything but being freed).
+/// when another call is running on it; `barrier_failed` when revoking the guard's bias found
+/// the process-wide barrier broken, and the call goes on), then `body` inside the panic boundary
+/// (`panicked` tells the instance, which then refuses everything but being freed).
 ///
 /// SAFETY: `c` must be NULL or a pointer this library handed out (the standard's contract).
 #[inline(always)]
@@ -76,6 +77,7 @@ pub unsafe fn enter<S, I: HandleKind, R: PanicDefault>(
     c: *mut c_void,
     invalid: impl FnOnce() -> R,
     busy: impl FnOnce(&S) -> R,
+    barrier_failed: impl FnOnce(&S, &std::io::Error),
     body: impl FnOnce(&mut I) -> R,
     panicked: impl FnOnce(&mut I, &str),
 ) -> R {
@@ -83,7 +85,7 @@ pub unsafe fn enter<S, I: HandleKind, R: PanicDefault>(
     let Some(h) = (unsafe { Handle::<S, I>::from_ptr(c) }) else {
         return invalid();
     };
-    let Some(guard) = h.lock() else {
+    let Some(guard) = h.lock(barrier_failed) else {
         return busy(h.shared());
     };
     // SAFETY: `guard` is this handle's and outlives `inner`.

@@ -90,6 +90,25 @@ fn refuse_concurrent<L: CLayer>(logger: &L::Logger, func: L::Func) -> c_int {
     Status::Error as c_int
 }
 
+/// The message of a process-wide barrier that failed when a second thread revoked the guard's
+/// bias (src/ffi/guard.rs): not a refusal, the call goes on.
+pub fn barrier_failed_message(func: &str, e: &std::io::Error) -> String {
+    format!(
+        "{func}: membarrier(MEMBARRIER_CMD_PRIVATE_EXPEDITED) failed ({e}) as a second thread took over this instance; the call goes on, and every call on this instance now takes the compare-exchange path of the call guard"
+    )
+}
+
+#[cold]
+#[inline(never)]
+fn barrier_failed<L: CLayer>(logger: &L::Logger, func: &str, e: &std::io::Error) {
+    let msg = barrier_failed_message(func, e);
+    boundary(
+        &mut (),
+        |_| logger.log(Status::Warning, Category::StatusWarning, &msg),
+        |_, _| {},
+    );
+}
+
 /// The one wrapper every instance function goes through: the handle check, the call guard,
 /// then `body` inside the panic boundary; its status is returned.
 ///
@@ -108,6 +127,7 @@ pub unsafe fn entry<M: Model, L: CLayer>(
             c,
             || invalid_handle::<M, L>(func),
             |logger| refuse_concurrent::<L>(logger, func),
+            |logger, e| barrier_failed::<L>(logger, L::func_name(func), e),
             |inner| match body(inner) {
                 Ok(s) | Err(s) => s as c_int,
             },
@@ -360,7 +380,11 @@ pub unsafe fn free_instance<M: Model, L: CLayer>(c: *mut c_void) {
     boundary(
         &mut (),
         // SAFETY: caller contract.
-        |_| match unsafe { Component::<M, L>::free(c) } {
+        |_| match unsafe {
+            Component::<M, L>::free(c, |logger, e| {
+                barrier_failed::<L>(logger, L::FREE_INSTANCE, e)
+            })
+        } {
             Ok(()) => {}
             Err(Some(busy)) => busy.shared().log(
                 Status::Error,
@@ -560,3 +584,7 @@ pub unsafe fn deserialize_fmu_state<M: Model, L: CLayer>(
         })
     }
 }
+
+#[cfg(test)]
+#[path = "layer_tests.rs"]
+mod tests;
