@@ -3,5 +3,6 @@
 #![forbid(unsafe_code)]
 
 pub mod controller;
+pub mod math;
 pub mod plant;
 pub mod probe;

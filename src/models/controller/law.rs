@@ -4,6 +4,8 @@
 //! baseline (eq. 29, its integral held by the same anti-windup rule). No FMI here.
 #![forbid(unsafe_code)]
 
+use crate::models::math;
+
 use std::cell::Cell;
 
 /// Which law computes the thrust (`law` enumeration).
@@ -196,13 +198,13 @@ pub fn held(x: f64) -> f64 {
 /// Largest exponent [`pow_nonneg`] computes by repeated multiplication. x^n by binary
 /// exponentiation carries a relative rounding error below (n - 1) * 2^-53 (each squaring doubles
 /// the error of its operand and adds one rounding): below 7e-15 for n <= 64, and 2 roundings for
-/// the default r = 3, against `powf`'s correctly rounded result (glibc: below 0.52 ulp).
+/// the default r = 3, against a faithfully rounded `pow` ([`math::powf`]: below 1 ulp).
 pub const MAX_MULTIPLIED_EXPONENT: u32 = 64;
 
 /// x^r for x >= 0 (|e|^r and |e|^(r-1) of the law). An integer exponent 0..=64 (r = q/p = 3 and
 /// r - 1 = 2 by default) is computed by binary exponentiation ([`powi`], what `f64::powi` does,
-/// inlined): two multiplications instead of a `pow` call. Any other exponent goes to `powf`.
-/// Where the result is a normal number it agrees with `powf` within the bound of
+/// inlined): two multiplications instead of a `pow` call. Any other exponent goes to
+/// [`math::powf`]. Where the result is a normal number it agrees with `pow` within the bound of
 /// [`MAX_MULTIPLIED_EXPONENT`]; where it underflows into the subnormal range the two differ by at
 /// most a few subnormal steps (about 5e-324 each).
 #[inline]
@@ -212,7 +214,7 @@ pub fn pow_nonneg(x: f64, r: f64) -> f64 {
     if n as f64 == r && n <= MAX_MULTIPLIED_EXPONENT {
         powi(x, n)
     } else {
-        x.powf(r)
+        math::powf(x, r)
     }
 }
 
@@ -252,7 +254,7 @@ const ASINH_LARGE: f64 = (1u64 << 28) as f64;
 const ASINH_SERIES: f64 = 0.03125;
 
 /// asinh(x) for |x| <= 2^-5 by its Taylor series x - x^3/6 + 3x^5/40 - 15x^7/336 + 105x^9/3456,
-/// Horner in x^2 (no libm call: the boundary layer of the sliding variable, where s lives in
+/// Horner in x^2 (no `ln_1p` call: the boundary layer of the sliding variable, where s lives in
 /// hover, gets the thrust a few nanoseconds earlier). The first omitted term, 945x^11/42240,
 /// is below 2^-55 of the result; the correction after x is below 2^-12 of it, so its rounding
 /// does not show: the result is within 1 ulp of asinh(x).
@@ -263,7 +265,7 @@ fn asinh_near_zero(ax: f64) -> f64 {
     ax + ax * (x2 * p)
 }
 
-/// asinh(x) with at most one libm call, where `f64::asinh` makes two (`hypot` and `ln_1p`):
+/// asinh(x) with at most one logarithm ([`math`]), where `f64::asinh` calls `hypot` and `ln_1p`:
 /// the series of [`asinh_near_zero`] up to 2^-5, then sign(x)*ln_1p(|x| + x^2/(1 + sqrt(1 + x^2))),
 /// the form C libraries use near zero (no cancellation: x^2/(1 + sqrt(1 + x^2)) is
 /// sqrt(1 + x^2) - 1 computed without subtracting), and ln|x| + ln 2 for |x| >= 2^28, where the
@@ -277,9 +279,9 @@ pub fn asinh(x: f64) -> f64 {
         asinh_near_zero(ax)
     } else if ax < ASINH_LARGE {
         let x2 = ax * ax;
-        (ax + x2 / (1.0 + (1.0 + x2).sqrt())).ln_1p()
+        math::ln_1p(ax + x2 / (1.0 + math::sqrt(1.0 + x2)))
     } else {
-        ax.ln() + std::f64::consts::LN_2
+        math::ln(ax) + core::f64::consts::LN_2
     };
     y.copysign(x)
 }
@@ -307,7 +309,7 @@ pub fn tilt_factor(phi: f64, theta: f64) -> f64 {
     if phi == 0.0 && theta == 0.0 {
         1.0
     } else {
-        phi.cos() * theta.cos()
+        math::cos(phi) * math::cos(theta)
     }
 }
 
@@ -397,7 +399,7 @@ fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
     let e = held(inp.z - inp.z_ref);
     let ed = held(inp.vz - inp.vz_ref);
     let abs_ed = ed.abs();
-    let alpha = held(p.b.powf(abs_ed) - 1.0);
+    let alpha = held(math::powf(p.b, abs_ed) - 1.0);
     let a = held(p.a0 + held(alpha * abs_ed));
     let r = held(p.q / p.p);
     let s = held(ed + held(a * e) + held(p.beta * held(signed_pow(e, r))));
@@ -412,7 +414,7 @@ fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
         }
         DerivativeForm::Printed => held(held(held(p.beta * r) * held(signed_pow(e, r))) * ed),
     };
-    let reach = held(held(held(-p.k1 * s.abs().sqrt()) * sat(s, p.delta)) - held(p.k2 * asinh(s)));
+    let reach = held(held(held(-p.k1 * math::sqrt(s.abs())) * sat(s, p.delta)) - held(p.k2 * asinh(s)));
     let u1z = held(held(inp.az_ref) + p.g - held(a * ed) - d + reach);
     let u_put = held(held(st.m_hat * u1z) - st.d_hat);
     let (thrust, raw, saturated, tilt_floored) = to_thrust(u_put, inp, p);
@@ -441,7 +443,7 @@ pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
     let acc = held(
         p.g + held(inp.az_ref)
             - held(p.beta_st * ed)
-            - held(held(p.k3 * s.abs().sqrt()) * sign0(s))
+            - held(held(p.k3 * math::sqrt(s.abs())) * sign0(s))
             - held(p.k4 * st.st_integral),
     );
     let (thrust, raw, saturated, tilt_floored) = to_thrust(held(p.m_nominal * acc), inp, p);

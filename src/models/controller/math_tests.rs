@@ -7,7 +7,9 @@
 //!   exponentiation, rounding after every multiplication (relative error below (n-1)*2^-53; for the
 //!   default r = 3: x*(x*x), two roundings), where glibc's `pow` rounds once (below 0.52 ulp).
 //!   x^2 = x*x is the correctly rounded square; x^0 = 1 and x^1 = x are exact as before. Any other
-//!   exponent still goes to `powf`: bit-identical.
+//!   exponent goes to `math::powf`: bit-identical to it. (The transcription below calls the
+//!   host's `f64::powf`, `f64::asinh`, `f64::cos`: since issue 17 the law's come from the `libm`
+//!   crate (`models::math`), at most 1 ulp from glibc's each, which the bounds below absorb.)
 //! * `asinh` (the -k2*asinh(s) term): up to |x| = 2^-5 its Taylor series to x^9 (truncation
 //!   below 2^-55, within 1 ulp of asinh); then ln_1p(|x| + x^2/(1 + sqrt(1 + x^2))), the same
 //!   formula as `f64::asinh` (which writes the fraction as |x|/(hypot(1, 1/|x|) + 1/|x|)) with a
@@ -24,6 +26,7 @@
 //! reaching law plus a few ulp of its own terms, the thrust by m_hat times that over the tilt.
 //! The comparison below uses exactly these first-order bounds, with the issue's 1e-12 relative.
 
+use crate::models::math;
 use super::law::{
     self, BIG, DerivativeForm, Inputs, MAX_MULTIPLIED_EXPONENT, Params, Regressor, States, asinh,
     held, pow_nonneg, powi, sat, tilt_factor,
@@ -160,7 +163,7 @@ fn pow_nonneg_keeps_powf_for_every_other_exponent() {
             let x = rng.log_uniform(-30.0, 30.0);
             assert_eq!(
                 pow_nonneg(x, r).to_bits(),
-                x.powf(r).to_bits(),
+                math::powf(x, r).to_bits(),
                 "x = {x:e}, r = {r}"
             );
         }
@@ -253,7 +256,7 @@ fn tilt_factor_is_cos_times_cos_bit_for_bit() {
         for theta in zeros {
             assert_eq!(
                 tilt_factor(phi, theta).to_bits(),
-                (phi.cos() * theta.cos()).to_bits()
+                (math::cos(phi) * math::cos(theta)).to_bits()
             );
         }
     }
@@ -267,7 +270,7 @@ fn tilt_factor_is_cos_times_cos_bit_for_bit() {
         }
         assert_eq!(
             tilt_factor(phi, theta).to_bits(),
-            (phi.cos() * theta.cos()).to_bits(),
+            (math::cos(phi) * math::cos(theta)).to_bits(),
             "phi = {phi}, theta = {theta}"
         );
     }

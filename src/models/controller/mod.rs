@@ -183,7 +183,7 @@ impl AltitudeController {
             self.tilt_warned = true;
             ctx.warn(format_args!(
                 "cos(phi)*cos(theta) = {:.6} is below cos_tilt_min = {}; the thrust is computed with the floor (logged once)",
-                self.inputs.phi.cos() * self.inputs.theta.cos(),
+                law::tilt_factor(self.inputs.phi, self.inputs.theta),
                 p.cos_tilt_min
             ));
         }

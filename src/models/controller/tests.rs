@@ -164,7 +164,7 @@ fn below_cos_tilt_min_the_floor_is_used() {
     // Exactly at the floor: not below it, so not floored (same thrust either way).
     let phi = 0.65;
     let pe = Params {
-        cos_tilt_min: f64::cos(phi),
+        cos_tilt_min: crate::models::math::cos(phi),
         ..Params::default()
     };
     let smp = law::lrsmc(&zero(phi), &pe, &st(2.0, 0.0));

@@ -12,6 +12,8 @@
 //! operation order, same splitting, so the two agree bit for bit. Change both together.
 #![forbid(unsafe_code)]
 
+use crate::models::math;
+
 /// Number of states: position, velocity, Euler angles, Euler angle rates, actual thrust.
 pub const N: usize = 13;
 /// The state vector, indexed by the constants below.
@@ -195,15 +197,15 @@ pub fn mass_profile(p: &Params) -> ([(f64, f64); EVENTS], usize) {
 
 /// The vertical disturbance force d(t) [N], `d_ext` included.
 pub fn disturbance(t: f64, p: &Params, d_ext: f64) -> f64 {
-    p.d_bias + p.d_amplitude * (p.d_omega * t + p.d_phase).sin() + d_ext
+    p.d_bias + p.d_amplitude * math::sin(p.d_omega * t + p.d_phase) + d_ext
 }
 
 /// The rotation matrix R of eq. 1 (body to earth, Z-Y-X Euler angles `phi`, `theta`, `psi`
 /// [rad]), as rows: R = Rz(psi) Ry(theta) Rx(phi).
 pub fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
-    let (sr, cr) = (phi.sin(), phi.cos());
-    let (sp, cp) = (theta.sin(), theta.cos());
-    let (sy, cy) = (psi.sin(), psi.cos());
+    let (sr, cr) = (math::sin(phi), math::cos(phi));
+    let (sp, cp) = (math::sin(theta), math::cos(theta));
+    let (sy, cy) = (math::sin(psi), math::cos(psi));
     [
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -214,10 +216,10 @@ pub fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
 /// The body z axis in earth axes, R*[0, 0, 1] (the third column of [`rotation`], same
 /// operations): the direction of the thrust.
 pub fn thrust_axis(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
-    let (sr, cr) = (phi.sin(), phi.cos());
-    let sp = theta.sin();
-    let cp = theta.cos();
-    let (sy, cy) = (psi.sin(), psi.cos());
+    let (sr, cr) = (math::sin(phi), math::cos(phi));
+    let sp = math::sin(theta);
+    let cp = math::cos(theta);
+    let (sy, cy) = (math::sin(psi), math::cos(psi));
     [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr]
 }
 
@@ -254,7 +256,7 @@ impl Lag {
     /// The lag over a sub-step of length `dt` [s] with time constant `motor_tau` > 0 [s].
     pub fn over(dt: f64, motor_tau: f64) -> Lag {
         let x = dt / motor_tau;
-        let decay = (-x).exp();
+        let decay = math::exp(-x);
         let (p1, p2) = if x < 1.0 {
             // p2 = sum_k (-x)^k/(k+2)! = (1 - x/3*(1 - x/4*(1 - ...)))/2, to rounding for x < 1
             // (the closed form loses digits there); the same operations as plant.py.
@@ -264,9 +266,9 @@ impl Lag {
                 s = 1.0 - x / j * s;
                 j -= 1.0;
             }
-            (-(-x).exp_m1() / x, 0.5 * s)
+            (-math::exp_m1(-x) / x, 0.5 * s)
         } else {
-            let p1 = -(-x).exp_m1() / x;
+            let p1 = -math::exp_m1(-x) / x;
             (p1, (1.0 - p1) / x)
         };
         let mid = 3.0 * p2 - 0.5;

@@ -771,7 +771,7 @@ fn lag_stage_thrusts_match_the_series_and_the_closed_form() {
         let p2 = (x - 1.0 + (-x).exp()) / (x * x);
         near((1.0 + 4.0 * lag.mid + lag.end) / 6.0, p1, 4e-16);
         near((1.0 + 2.0 * lag.mid) / 6.0, p2, 8e-16);
-        assert_eq!(lag.decay, (-x).exp());
+        assert_eq!(lag.decay, crate::models::math::exp(-x));
     }
     let small = dynamics::Lag::over(1e-3, 1.0);
     near(small.mid, (-0.5e-3f64).exp(), 1e-10);
