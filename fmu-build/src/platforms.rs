@@ -458,8 +458,67 @@ pub fn check_glibc_floor(binary: &[u8]) -> Result<(), String> {
     }
 }
 
+/// The C library's elementary functions (and their `f`/`l` variants) that no shipped binary may
+/// import: the law's and the plant's come from `src/models/math.rs` (the `libm` crate compiled
+/// in), so that every platform gives the same bits (issue 17); an import would mean that some
+/// code calls the host's `f64::sin` & co. again. The exact ones (`ceil`, `floor`, `fabs`,
+/// `fmod`, ...: IEEE 754 leaves them no rounding) and `sqrt` (correctly rounded everywhere)
+/// are not listed.
+pub const C_MATH_FUNCTIONS: &[&str] = &[
+    "sin", "cos", "tan", "sincos", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+    "asinh", "acosh", "atanh", "exp", "exp2", "exp10", "expm1", "log", "log2", "log10", "log1p",
+    "pow", "hypot", "_hypot", "cbrt", "erf", "erfc", "tgamma", "lgamma",
+];
+
+/// The functions a binary imports (ELF: undefined dynamic symbols; PE: the import tables;
+/// Mach-O: the bound symbols, without their leading underscore).
+pub fn imported_functions(binary: &[u8]) -> Result<Vec<String>, String> {
+    let file = object::File::parse(binary).map_err(|e| format!("not an object file: {e}"))?;
+    let macho = file.format() == object::BinaryFormat::MachO;
+    let mut out = Vec::new();
+    for import in file
+        .imports()
+        .map_err(|e| format!("reading imports: {e}"))?
+    {
+        let name = String::from_utf8_lossy(import.name());
+        let name = if macho {
+            name.strip_prefix('_').unwrap_or(&name).to_owned()
+        } else {
+            name.into_owned()
+        };
+        out.push(name);
+    }
+    Ok(out)
+}
+
+/// Those of `names` that are one of [`C_MATH_FUNCTIONS`] or its `f`/`l` variant.
+pub fn c_math_among(names: &[String]) -> Vec<String> {
+    names
+        .iter()
+        .filter(|n| {
+            let base = n
+                .strip_suffix(['f', 'l'])
+                .filter(|b| C_MATH_FUNCTIONS.contains(b));
+            C_MATH_FUNCTIONS.contains(&n.as_str()) || base.is_some()
+        })
+        .cloned()
+        .collect()
+}
+
+/// `Ok` when a binary imports none of [`C_MATH_FUNCTIONS`] (nor a `f`/`l` variant).
+pub fn check_no_c_math(binary: &[u8]) -> Result<(), String> {
+    let bad = c_math_among(&imported_functions(binary)?);
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "imports the C library's math functions {bad:?}: the models' elementary functions must come from src/models/math.rs (the same bits on every platform)"
+        ))
+    }
+}
+
 /// Every check a binary of FMI version `fmi` and `platform` must pass to be shipped: its
-/// exports, its imports (win64) and the glibc floor (a zigbuild linux64 binary; a native
+/// exports, no C math import, its imports (win64) and the glibc floor (a zigbuild linux64 binary; a native
 /// build was asked for with `--native` and needs what it needs, which the FMU then says).
 pub fn check_binary(
     binary: &[u8],
@@ -468,6 +527,7 @@ pub fn check_binary(
     builder: Linux64Builder,
 ) -> Result<(), String> {
     crate::symbols::check_exports(binary, fmi)?;
+    check_no_c_math(binary)?;
     match (platform, builder) {
         (Platform::Win64, _) => check_win64_imports(binary),
         (Platform::Linux64, Linux64Builder::Zigbuild) => check_glibc_floor(binary),

@@ -1,8 +1,10 @@
 //! The shipped binaries driven through their C ABI by a plain C master, `tests/c/cosim_driver.c`:
 //! compiled natively with gcc for the linux64 `.so` (dlopen) and cross-compiled with MinGW-w64
 //! for the win64 `.dll` (LoadLibrary), run under wine. Both fly 25 s of scenario S2 (the first
-//! payload event at 20 s included) and print every output after every step with %.17g; the
-//! outputs must agree to 1e-12 (relative to max(1, |value|)).
+//! payload event at 20 s included) and print every output after every step with %.17g (which
+//! reads back exactly); the outputs must be the same bits (issue 17: every elementary function
+//! of the models is compiled in, `src/models/math.rs`; before, msvcrt's `pow`, `cos`, ... under
+//! wine moved them by up to 1.8e-15 relative against glibc's).
 //!
 //! Skipped with a note when gcc, MinGW-w64 or wine is missing, unless `HOVERLOAD_PLATFORMS=1`
 //! (set by `.ci/run`).
@@ -22,7 +24,6 @@ const SECONDS: &str = "25";
 const COLUMNS: [&str; 12] = [
     "thrust", "m_hat", "d_hat", "s", "e", "z", "vz", "az", "mass", "d", "phi", "theta",
 ];
-const TOLERANCE: f64 = 1e-12;
 
 type Row = [f64; 12];
 
@@ -130,6 +131,22 @@ fn differences(a: &[Row], b: &[Row]) -> Vec<(f64, usize)> {
         }
     }
     worst
+}
+
+/// Panics at the first value whose bits differ between `a` and `b` (after [`report`] said how far).
+fn assert_same_bits(what: &str, a: &[Row], b: &[Row]) {
+    assert_eq!(a.len(), b.len(), "{what}: row counts");
+    for (k, (ra, rb)) in a.iter().zip(b).enumerate() {
+        for c in 0..12 {
+            assert!(
+                ra[c].to_bits() == rb[c].to_bits(),
+                "{what}: step {k}: {} {:e} vs {:e}",
+                COLUMNS[c],
+                ra[c],
+                rb[c]
+            );
+        }
+    }
 }
 
 fn report(what: &str, diffs: &[(f64, usize)]) -> f64 {
@@ -342,11 +359,8 @@ fn c_master_on_the_win64_dlls_under_wine_matches_linux64() {
         path_str(&stage_binary("AltitudeController", Platform::Linux64)),
         path_str(&stage_binary("QuadrotorPlant", Platform::Linux64)),
     );
-    let max = report("win64 under wine vs linux64", &differences(&linux, &win));
-    assert!(
-        max <= TOLERANCE,
-        "win64 and linux64 differ by {max:e} > {TOLERANCE:e}"
-    );
+    report("win64 under wine vs linux64", &differences(&linux, &win));
+    assert_same_bits("win64 under wine vs linux64", &linux, &win);
     drop(prefix);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -509,14 +523,11 @@ fn fmi3_c_master_on_the_win64_dlls_under_wine_matches_linux64() {
             Platform::Linux64,
         )),
     );
-    let max = report(
+    report(
         "FMI 3.0 win64 under wine vs linux64",
         &differences(&linux, &win),
     );
-    assert!(
-        max <= TOLERANCE,
-        "FMI 3.0 win64 and linux64 differ by {max:e} > {TOLERANCE:e}"
-    );
+    assert_same_bits("FMI 3.0 win64 under wine vs linux64", &linux, &win);
     drop(prefix);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -165,6 +165,43 @@ fn win64_dlls_import_only_system_dlls_and_export_only_fmi() {
 }
 
 #[test]
+fn no_shipped_binary_imports_the_c_librarys_math() {
+    // Issue 17: the law's and the plant's sin, cos, exp, pow, ... are compiled in
+    // (src/models/math.rs), so a platform's libm cannot change a bit. Every staged binary of
+    // every platform built here.
+    let mut checked = 0;
+    for f in fmus::shipped() {
+        for platform in Platform::ALL {
+            let Some(binary) = staged(f.fmi, f.id, platform) else {
+                continue;
+            };
+            let imports = platforms::imported_functions(&binary).unwrap();
+            assert!(
+                !imports.is_empty(),
+                "{} {}: no imports read",
+                f.id,
+                platform.name()
+            );
+            platforms::check_no_c_math(&binary)
+                .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, platform.name()));
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= fmus::shipped().len(),
+        "run `cargo fmu build` first"
+    );
+    // The filter itself: the functions and their float / long double variants, nothing else.
+    let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        platforms::c_math_among(&names(&[
+            "sin", "powf", "expm1l", "_hypot", "malloc", "ceil", "sqrt", "fmodf", "memset"
+        ])),
+        names(&["sin", "powf", "expm1l", "_hypot"])
+    );
+}
+
+#[test]
 fn pe_import_check_knows_system_dlls_from_runtime_dlls() {
     for ok in [
         "KERNEL32.dll",

@@ -105,7 +105,13 @@ mod tests {
     }
 
     /// Checks `ours` against `host` over `xs`: at most `max_ulp` apart; returns how many differ.
-    fn within(name: &str, xs: impl Iterator<Item = f64>, ours: fn(f64) -> f64, host: fn(f64) -> f64, max_ulp: u64) -> usize {
+    fn within(
+        name: &str,
+        xs: impl Iterator<Item = f64>,
+        ours: fn(f64) -> f64,
+        host: fn(f64) -> f64,
+        max_ulp: u64,
+    ) -> usize {
         let mut differ = 0;
         let mut n = 0;
         for x in xs {
@@ -170,7 +176,10 @@ mod tests {
             assert!(ulps(a, h) <= 1, "pow({x:e}, {r:e}) = {a:e}, host {h:e}");
             differ += usize::from(a != h);
         }
-        eprintln!("powf: {differ} of {} differ from the host's by 1 ulp", 2 * N);
+        eprintln!(
+            "powf: {differ} of {} differ from the host's by 1 ulp",
+            2 * N
+        );
         assert_eq!(powf(2.0, 10.0), 1024.0);
         assert_eq!(powf(3.0, 0.0), 1.0);
     }

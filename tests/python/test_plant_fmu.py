@@ -6,10 +6,27 @@ is never skipped): build it first.
 
 The agreement tests drive the FMU (through ``fmpy.fmi2.FMU2Slave``) and :mod:`hoverload.plant` with
 the same parameters and the same input sequences, step by step, and compare every output after
-every step bit for bit.  The two are independent implementations of the same equations (Rust and
-Python, plain floating-point arithmetic) written with the same floating-point operations in the same order on
-the same libm, so exact agreement shows that they implement the same model, the same step
-splitting, the same exact motor lag and the same ground logic.
+every step.  The two are independent implementations of the same equations (Rust and Python, plain
+floating-point arithmetic) written with the same floating-point operations in the same order.  Until
+issue 17 both called the same libm (glibc) and agreed bit for bit; now the FMU's sin, cos, exp and
+expm1 come from the pure-Rust ``libm`` crate compiled into it (the same bits on every platform), and
+Python's from glibc.  Each of those results is within 1 ulp of the other (both are faithfully rounded;
+``src/models/math.rs`` tests it), so the two plants part in the last bits, and the tolerance is the
+first-order growth of such differences, not a figure read off a run:
+
+* a result 1 ulp apart perturbs the term it enters by at most 2^-52 relative; every later operation
+  on the perturbed values may round to a neighbouring double, so each RK4 sub-step can add at most a
+  few ulp to each state's difference: the stage derivatives (thrust axis from three sin/cos products,
+  the disturbance, the lag's stage thrusts from exp/expm1), their weighted sum, and the update.
+  ``ULP_PER_SUBSTEP`` = 16 ulp of max(1, |value|) covers those roundings with the terms of the
+  update up to twice the value they sum to;
+* the differences do not grow faster than by adding up: the attitude equations hold no
+  transcendental function (the angles stay bit-identical), the translational ones are linear in the
+  velocity with damping, and the sequences span seconds (exp(L*t) - 1 stays far below 1).
+
+So after n sub-steps the outputs agree to ``ULP_PER_SUBSTEP * n * 2^-52`` relative to max(1, |value|)
+(about 4e-12 after 1,000 sub-steps); an error in the model (a wrong coefficient, a sub-step too
+many) shows at 1e-6 or more.
 """
 
 from __future__ import annotations
@@ -34,11 +51,12 @@ from fmpy.fmi2 import (
 )
 from fmpy.validation import validate_fmu
 
-from hoverload.plant import OUTPUT_NAMES, PlantParameters, PlantStepError, QuadrotorPlant
+from hoverload.plant import OUTPUT_NAMES, PlantParameters, PlantStepError, QuadrotorPlant, substeps
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 INPUT_NAMES = ("thrust", "tau_x", "tau_y", "tau_z", "d_ext")
-TOL = 0.0  # bit for bit
+# Ulp of max(1, |value|) each RK4 sub-step may add to the difference (module docstring).
+ULP_PER_SUBSTEP = 16
 
 Inputs = tuple[float, float, float, float, float]
 
@@ -136,10 +154,11 @@ def python_plant(parameters: Mapping[str, Any], inputs: Inputs, start_time: floa
     return plant
 
 
-def assert_agree(fmu: dict[str, float], py: dict[str, float], where: str) -> None:
+def assert_agree(fmu: dict[str, float], py: dict[str, float], where: str, substeps_so_far: int) -> None:
+    tol = ULP_PER_SUBSTEP * max(1, substeps_so_far) * 2.0**-52
     for name in OUTPUT_NAMES:
         a, b = fmu[name], py[name]
-        assert abs(a - b) <= TOL * max(1.0, abs(b)), f"{where}: {name} FMU {a!r} vs Python {b!r} ({a - b:.3e})"
+        assert abs(a - b) <= tol * max(1.0, abs(b)), f"{where}: {name} FMU {a!r} vs Python {b!r} ({a - b:.3e})"
 
 
 def fly_both(
@@ -154,15 +173,18 @@ def fly_both(
     try:
         fmu.start(parameters, initial, start_time)
         py = python_plant(parameters, initial, start_time)
-        assert_agree(fmu.outputs(), py.outputs(), "after initialization")
+        assert_agree(fmu.outputs(), py.outputs(), "after initialization", 0)
         record = [fmu.outputs()]
         t = start_time
+        n = 0  # sub-steps so far (a payload event inside a step splits it: one more)
+        internal_step = PlantParameters.from_mapping(parameters).internal_step
         for k, (h, u) in enumerate(sequence):
             fmu.step(t, h, u)
             t_next = t + h
             py.advance(t, t_next, *u)
+            n += substeps(h, internal_step) + 1
             out = fmu.outputs()
-            assert_agree(out, py.outputs(), f"step {k} to t = {t_next}")
+            assert_agree(out, py.outputs(), f"step {k} to t = {t_next}", n)
             record.append(out)
             t = t_next
         return record

@@ -2,8 +2,9 @@
 
 This module is a transcription of ``src/models/plant/dynamics.rs``: the same equations, the same
 splitting of a step and the same order of floating-point operations where it matters, so that this
-plant and the FMU agree bit for bit (tests/python/test_plant_fmu.py checks it).  Change both
-together.
+plant and the FMU agree to the last bits: the FMU's sin, cos, exp and expm1 come from the pure-Rust
+``libm`` crate (issue 17), this module's from the C library, at most 1 ulp apart each
+(tests/python/test_plant_fmu.py derives the tolerance from that).  Change both together.
 
 State: position ``x, y, z``, velocity ``vx, vy, vz``, Euler angles ``phi, theta, psi`` (Z-Y-X, eq. 1
 of the paper), Euler angle rates ``omega_x, omega_y, omega_z`` (phi', theta', psi' of eq. 2) and,

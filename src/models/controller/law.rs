@@ -414,7 +414,8 @@ fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
         }
         DerivativeForm::Printed => held(held(held(p.beta * r) * held(signed_pow(e, r))) * ed),
     };
-    let reach = held(held(held(-p.k1 * math::sqrt(s.abs())) * sat(s, p.delta)) - held(p.k2 * asinh(s)));
+    let reach =
+        held(held(held(-p.k1 * math::sqrt(s.abs())) * sat(s, p.delta)) - held(p.k2 * asinh(s)));
     let u1z = held(held(inp.az_ref) + p.g - held(a * ed) - d + reach);
     let u_put = held(held(st.m_hat * u1z) - st.d_hat);
     let (thrust, raw, saturated, tilt_floored) = to_thrust(u_put, inp, p);

@@ -26,11 +26,11 @@
 //! reaching law plus a few ulp of its own terms, the thrust by m_hat times that over the tilt.
 //! The comparison below uses exactly these first-order bounds, with the 1e-12 relative.
 
-use crate::models::math;
 use super::law::{
     self, BIG, DerivativeForm, Inputs, MAX_MULTIPLIED_EXPONENT, Params, Regressor, States, asinh,
     held, pow_nonneg, powi, sat, tilt_factor,
 };
+use crate::models::math;
 
 /// The bound: results within 1e-12 relative of today's.
 const REL: f64 = 1e-12;

@@ -9,7 +9,9 @@
 //! position exactly (see [`Lag`]); every motor_tau >= 0 is stable.
 //!
 //! `python/src/hoverload/plant.py` is a transcription of this file: same equations, same
-//! operation order, same splitting, so the two agree bit for bit. Change both together.
+//! operation order, same splitting, so the two agree to the last bits (the elementary functions
+//! here are [`math`]'s, Python's the C library's, at most 1 ulp apart; `test_plant_fmu.py`
+//! derives its tolerance from that). Change both together.
 #![forbid(unsafe_code)]
 
 use crate::models::math;
