@@ -3,6 +3,10 @@
 //! loaded with dlopen in this one process and driven alike: fmi2SetReal(z, vz, z_ref) +
 //! fmi2DoStep + fmi2GetReal(thrust, m_hat, d_hat, s), S2's replayed inputs. Target: FMU / C <= 1.5x.
 //!
+//! Beside them, the same FMU tick with the call guard's bias revoked (one call from another
+//! thread first: every call then takes the guard's compare-exchange, as where `membarrier` is
+//! not available): the ratio biased / revoked is what the biased guard saves (issue 20).
+//!
 //! Two figures, both kept in BENCHMARKS.md:
 //! * isolated: replayed inputs, so nothing in tick k+1 depends on tick k and the CPU may overlap
 //!   consecutive ticks (the C library's ticks do overlap);
@@ -91,6 +95,8 @@ const FMU_ISO: &str = "FMU tick, isolated";
 const C_ISO: &str = "C tick, isolated";
 const FMU_CH: &str = "FMU tick, chained";
 const C_CH: &str = "C tick, chained";
+const REV_ISO: &str = "FMU tick, guard revoked (CAS), isolated";
+const REV_CH: &str = "FMU tick, guard revoked (CAS), chained";
 const BEFORE_ISO: &str = "before: FMU tick, isolated";
 const BEFORE_CH: &str = "before: FMU tick, chained";
 
@@ -163,6 +169,20 @@ fn main() {
             C_CH,
             chained_run(BareController::new(s2_inputs()), |x, p| {
                 x.ticks.tick_chained(p)
+            }),
+        ),
+        // What the call guard's bias saves: the same library with the bias revoked (a call
+        // from another thread first), every call through the compare-exchange (issue 20).
+        case(
+            REV_ISO,
+            isolated(AbiController::revoked(fmu, s2_inputs()), |x| {
+                x.tick();
+            }),
+        ),
+        case(
+            REV_CH,
+            chained_run(AbiController::revoked(fmu, s2_inputs()), |x, p| {
+                x.tick_chained(p)
             }),
         ),
         // Where the FMU's time goes: the law alone, and the FMI layer alone (Probe model).
@@ -253,6 +273,13 @@ fn main() {
     for (label, a, b, target) in [
         ("FMU / C, isolated", FMU_ISO, C_ISO, Some(1.5)),
         ("FMU / C, chained", FMU_CH, C_CH, Some(1.5)),
+        (
+            "FMU biased / guard revoked, isolated",
+            FMU_ISO,
+            REV_ISO,
+            None,
+        ),
+        ("FMU biased / guard revoked, chained", FMU_CH, REV_CH, None),
         ("before FMU / C, isolated", BEFORE_ISO, C_ISO, None),
         ("before FMU / C, chained", BEFORE_CH, C_CH, None),
         ("FMU / before FMU, isolated", FMU_ISO, BEFORE_ISO, None),
@@ -268,6 +295,15 @@ fn main() {
         if let Some(t) = target {
             let v = if m <= t { "met" } else { "MISSED" };
             verdicts.push(format!("RATIO {label}: {m:.2}x (target <= {t}x: {v})"));
+        }
+        if label.starts_with("FMU biased") {
+            // Issue 20: the bias stays only if it saves at least 5 % of a tick.
+            let saved = (1.0 - m) * 100.0;
+            let ns = median(b) - median(a);
+            let v = if saved >= 5.0 { "kept" } else { "UNDER 5 %" };
+            verdicts.push(format!(
+                "SAVED by the biased guard ({label}): {saved:.1} % of a revoked tick, {ns:.1} ns ({v})"
+            ));
         }
     }
     println!();

@@ -367,6 +367,24 @@ impl AbiController {
         check(inst.exit_init(), "exit init", &inst);
         AbiController { inst, ticks }
     }
+    /// [`AbiController::with_fmu`] with the call guard's bias to this thread revoked: one call
+    /// from another thread first, so that every call takes the guard's compare-exchange path
+    /// (src/ffi/guard.rs), as everywhere the bias is not available. The same library, the
+    /// same code path as a build without `membarrier`.
+    pub fn revoked(fmu: &'static Fmu, inputs: Vec<(f64, f64)>) -> Self {
+        let x = Self::with_fmu(fmu, inputs);
+        let (c, vr) = (x.inst.c as usize, x.ticks.out_vr[0]);
+        let status = std::thread::spawn(move || {
+            let mut v = 0.0;
+            // SAFETY: a live instance, one value reference and room for one value; no other
+            // call runs on it meanwhile (this thread is joined before the next).
+            unsafe { (fmu.fmi2GetReal)(c as fmi2Component, &vr, 1, &mut v) }
+        })
+        .join()
+        .expect("the revoking call");
+        assert_eq!(status, OK, "the call from another thread was refused");
+        x
+    }
     #[inline(always)]
     pub fn tick(&mut self) -> [f64; 4] {
         self.ticks.tick()

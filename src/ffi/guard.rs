@@ -32,8 +32,8 @@
 //!
 //! Without a usable `membarrier` at creation (other systems, kernels before 4.14, seccomp
 //! filters) nothing is biased: every call takes the shared path. If the barrier fails *after* a
-//! successful registration (a seccomp filter installed later, a `fork` child that cannot
-//! register again), the revoker reports it through `barrier_failed` (the caller logs it), waits
+//! successful registration (a seccomp filter installed after the first instance was created,
+//! say), the revoker reports it through `barrier_failed` (the caller logs it), waits
 //! [`GRACE`] for the owner's store to drain from its store buffer, and publishes REVOKED: from
 //! then on every call takes the shared path. That wait is the one step that rests on how x86
 //! behaves (a store leaves the store buffer within nanoseconds, and on every interrupt), not on
@@ -209,8 +209,8 @@ mod barrier {
     }
 
     /// A full memory barrier in every running thread of this process. Registers again and
-    /// retries once if refused (registration is idempotent; a child of `fork` keeps the
-    /// cached answer of `available` but not the registration).
+    /// retries once if refused (registration is idempotent; the kernel keeps it across `fork`
+    /// and clears it only on `exec`, which unloads this library too: the retry is a spare).
     pub fn process_wide() -> std::io::Result<()> {
         #[cfg(test)]
         if let Some(r) = super::tests::barrier_override() {
