@@ -103,6 +103,10 @@ impl Guard {
             if self.owner_busy.load(Ordering::Relaxed) {
                 return None; // nested (a callback calling back in): refused, the bias kept
             }
+            // Tests only: lets a test revoke the bias right here, where only the re-check
+            // below stops the owner (a relaxed load of a static when no test asks for it).
+            #[cfg(test)]
+            tests::before_owner_store(self);
             self.owner_busy.store(true, Ordering::Relaxed);
             // Keeps the compiler from moving the load above the store; the hardware may still
             // let it pass the store, which the revoker's barrier accounts for (module comment).
@@ -299,6 +303,26 @@ pub(crate) mod tests {
 
     pub(super) fn skip_barrier() -> bool {
         BARRIER.get() == Barrier::Skip
+    }
+
+    /// A hook the owner's fast path runs between its check of `owner` and its store, on the
+    /// thread that set it ([`set_hook`]); `HOOKED` keeps it one relaxed load elsewhere.
+    static HOOKED: AtomicBool = AtomicBool::new(false);
+    thread_local! {
+        static HOOK: Cell<Option<Box<dyn FnOnce()>>> = const { Cell::new(None) };
+    }
+
+    fn set_hook(f: impl FnOnce() + 'static) {
+        HOOK.set(Some(Box::new(f)));
+        HOOKED.store(true, Ordering::SeqCst);
+    }
+
+    pub(super) fn before_owner_store(_: &Guard) {
+        if HOOKED.load(Ordering::Relaxed) {
+            if let Some(f) = HOOK.take() {
+                f();
+            }
+        }
     }
 
     /// Whether guards made by `Guard::new` are biased here.
@@ -657,6 +681,52 @@ pub(crate) mod tests {
         let s = stress(10_000_000, budget(60.0), Guard::new, Barrier::Skip);
         eprintln!("barrier skipped: {s:?} in {:.2?}", t0.elapsed());
         assert!(s.overlaps > 0, "{s:?}");
+    }
+
+    /// The window the owner's re-check closes, made deterministic: another thread revokes the
+    /// bias and enters between the owner's check of `owner` and its store of `owner_busy`
+    /// (a test hook at exactly that point). The re-check sees the revocation and sends the
+    /// owner to the shared path, where it is refused; without the re-check both would be in.
+    /// (The stress test cannot hit this window: 0 overlaps in 4,785 rounds without the
+    /// re-check.)
+    #[test]
+    fn a_revocation_between_the_owners_check_and_its_store_is_seen_by_the_re_check() {
+        use std::sync::mpsc::channel;
+        if !barrier::available() {
+            return;
+        }
+        let g = Guard::new();
+        let (go_tx, go_rx) = channel::<()>();
+        let (in_tx, in_rx) = channel::<bool>();
+        let (leave_tx, leave_rx) = channel::<()>();
+        let g = &g;
+        std::thread::scope(|s| {
+            s.spawn(move || {
+                go_rx.recv().unwrap();
+                let held = enter(g);
+                in_tx.send(held.is_some()).unwrap();
+                let _ = leave_rx.recv();
+            });
+            // Dropped on a failed assertion too, which lets the other thread go.
+            let leave = leave_tx;
+            set_hook(move || {
+                go_tx.send(()).unwrap();
+                assert!(in_rx.recv().unwrap(), "the other thread was refused");
+            });
+            let owner = enter(g);
+            HOOKED.store(false, Ordering::SeqCst);
+            assert!(
+                owner.is_none(),
+                "the owner entered beside the other thread's call"
+            );
+            assert_eq!(g.owner.load(Ordering::Relaxed), REVOKED);
+            assert!(
+                !g.owner_busy.load(Ordering::Relaxed),
+                "the owner's store was not undone"
+            );
+            leave.send(()).unwrap();
+        });
+        assert!(enter(g).is_some());
     }
 
     /// Issue 20 point 1: a barrier that fails after registration is reported to the revoker
