@@ -2,7 +2,7 @@
 flown once per test session through :func:`hoverload.master.fly` and kept.
 
 Also the small independent computations the tests compare against (written here from SPEC section
-5 and the scenario data, not taken from :mod:`hoverload.metrics`).
+5 and the scenario data, not taken from :mod:`hoverload.report.metrics`).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ of m_hat is three times wider, std 0.05 kg instead of 0.016 kg, so its max over 
 - ``regressor=command`` (eq. 26 as printed): m_hat(600 s) >= 3.5 kg (SPEC: 3.98 kg): the drift of
   the paper's law is real, and this test keeps it visible.
 
-The statistics are computed here from the record (not by hoverload.metrics).
+The statistics are computed here from the record (not by hoverload.report.metrics).
 """
 
 from __future__ import annotations
@@ -60,9 +60,9 @@ def test_command_regressor_drifts_up() -> None:
 
 
 def test_report_section_gives_the_spec_figures(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from hoverload import estimator_report as ER
-    from hoverload.metrics import compute_metrics
-    from hoverload.report_figures import plot_drift, run_curves
+    from hoverload.report import estimator as ER
+    from hoverload.report.metrics import compute_metrics
+    from hoverload.report.figures import plot_drift, run_curves
 
     runs = [flight("fmu", "E2", "lrsmc", 1e-3, None), flight("fmu", "E2", "lrsmc", 1e-3, "command"),
             flight("fmu", "E2", "stsmc", 1e-3, None)]

@@ -16,7 +16,7 @@ from fmpy import read_model_description
 
 from harness_flights import controller_fmu_path, flight, plant_fmu_path, segment_ends, settle, true_mass
 from hoverload.master import fly, refined_grid
-from hoverload.report import ReportOptions, plan
+from hoverload.report.document import ReportOptions, plan
 from hoverload.scenarios import SCENARIOS
 
 PLANTS = pytest.mark.parametrize("plant", ["python", "fmu"])

@@ -14,9 +14,9 @@ import pytest
 from fmpy.util import read_csv
 
 from harness_flights import controller_fmu_path, plant_fmu_path
-from hoverload import claims as C
+from hoverload.report import claims as C
 from hoverload.master import write_run
-from hoverload.report import Report, ReportOptions, make_report
+from hoverload.report.document import Report, ReportOptions, make_report
 from hoverload.scenarios import SCENARIOS
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -163,7 +163,7 @@ def test_verdict_rule_is_the_documented_one() -> None:
 
 
 def test_readme_claims_block_is_regenerated_from_the_claims(report: Report, tmp_path: Path) -> None:
-    from hoverload.report import README_BEGIN, README_END, update_readme
+    from hoverload.report.document import README_BEGIN, README_END, update_readme
 
     readme = tmp_path / "README.md"
     readme.write_text(f"# title\n\nbefore\n\n{README_BEGIN}\nold table\n{README_END}\n\nafter\n", encoding="utf-8")
@@ -181,7 +181,7 @@ def test_readme_claims_block_is_regenerated_from_the_claims(report: Report, tmp_
 
 
 def test_the_repository_readme_has_the_claims_block() -> None:
-    from hoverload.report import README_BEGIN, README_END
+    from hoverload.report.document import README_BEGIN, README_END
 
     text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     block = text.split(README_BEGIN, 1)[1].split(README_END, 1)[0]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from hoverload import metrics
+from hoverload.report import metrics
 from hoverload.__main__ import main
 from hoverload.master import RECORD_DTYPE, ControllerFMU, run_closed_loop, write_csv
 from hoverload.plant import QuadrotorPlant

@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 
 from harness_flights import controller_fmu_path, plant_fmu_path
-from hoverload import report_tasks
+from hoverload.report import tasks as report_tasks
 from hoverload.progress import Progress
-from hoverload.report import Report, ReportOptions, make_report
-from hoverload.report_pool import TaskError, TaskPool
+from hoverload.report.document import Report, ReportOptions, make_report
+from hoverload.report.pool import TaskError, TaskPool
 
 VOLATILE_JSON = ("wall_time_s", "steps_per_second")
 """The only fields of a run's JSON that may differ between two flights of it (wall-clock figures)."""
@@ -84,7 +84,7 @@ def test_a_failing_run_is_an_error_naming_it(how: str, tmp_path: Path, monkeypat
     # when an earlier test (a Dask cluster) left threads in this process.
     import multiprocessing as mp
 
-    from hoverload import report_pool
+    from hoverload.report import pool as report_pool
 
     monkeypatch.setattr(report_pool, "_start_context", lambda: mp.get_context("fork"))
     monkeypatch.setattr(report_tasks, "fly", _fly_failing(report_tasks.fly, "S2 stsmc", how))
@@ -175,7 +175,7 @@ def test_pool_runs_by_priority_and_forwards_progress(jobs: int) -> None:
 def test_a_client_with_other_threads_does_not_fork_them(monkeypatch: pytest.MonkeyPatch) -> None:
     # Forking a process with other threads can copy a lock one of them holds: with a thread
     # alive the workers come from a forkserver (or are spawned), and still give the same results.
-    from hoverload import report_pool
+    from hoverload.report import pool as report_pool
 
     started: list[str] = []
     real = report_pool._start_context

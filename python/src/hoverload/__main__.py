@@ -195,7 +195,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     ctrl_over, plant_over = _overrides(args.overrides)
     plant = _choose_plant(args)
     from .master import fly, write_run
-    from .metrics import compute_metrics
+    from .report.metrics import compute_metrics
     from .progress import Progress
 
     duration = sc.duration if args.duration is None else args.duration
@@ -238,7 +238,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     plant = _choose_plant(args)
-    from .report import ReportOptions, claims_text, make_report
+    from .report.document import ReportOptions, claims_text, make_report
     from .scenarios import SCENARIOS
 
     options = ReportOptions(
@@ -260,11 +260,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
             raise UsageError("--readme needs the whole report (no --scenarios, --max-duration or --only-1ms)")
         from datetime import datetime, timezone
 
-        from .report import update_readme
+        from .report.document import update_readme
 
         stamp = (f"`cargo fmu demo` ({datetime.now(timezone.utc).strftime('%Y-%m-%d')}, controller FMU "
                  f"`{report.runs[0].controller_guid}` against {report.plant_description}, SPEC v2 defaults, 1 ms; "
-                 "verdicts computed by `python/src/hoverload/claims.py`, criteria in its docstring and in "
+                 "verdicts computed by `python/src/hoverload/report/claims.py`, criteria in its docstring and in "
                  "`out/report.md`, which has the 10 ms column too):")
         update_readme(args.readme, report.claims, stamp)
         print(f"rewrote the claims table of {args.readme}")
@@ -283,8 +283,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_report(args: argparse.Namespace) -> int:
-    from .report import ReportOptions
-    from .report_bench import bench_report
+    from .report.document import ReportOptions
+    from .report.bench import bench_report
 
     for kind, path in (("controller", args.fmu), ("plant", args.plant_fmu)):
         if not path.is_file():
@@ -347,7 +347,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except Exception as exc:  # noqa: BLE001 - sorted below; unknown errors keep their traceback
         from .fmi import FMUInterfaceError, SimulationError
-        from .report_pool import TaskError
+        from .report.pool import TaskError
 
         if isinstance(exc, (SimulationError, TaskError)):
             print(f"error: {exc}", file=sys.stderr)

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..master import Rig, write_csv
-from ..plotting import pyplot
+from ..report.plotting import pyplot
 from .design import Campaign
 from .mission import PICKUP, RELEASE, Z_REF, fly_run_record, mission_scenario
 from .schema import CampaignError

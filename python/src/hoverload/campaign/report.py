@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..plotting import fixed_margins, pyplot
+from ..report.plotting import fixed_margins, pyplot
 from .design import FACTOR_NAMES, FACTOR_UNITS
 from .store import Store
 from .verdicts import BACK_MAX, MASS_ERROR_MAX, PEAK_PICKUP_MAX, PEAK_RELEASE_MAX
@@ -262,7 +262,7 @@ def _engine_blocks(out: Path) -> list[Any]:
 
 def write_report(out: Path) -> Path:
     """Write ``report.md`` and ``report.html`` into the campaign folder; return the Markdown file."""
-    from ..report import render_html, render_markdown
+    from ..report.document import render_html, render_markdown
 
     store = Store(out)
     manifest = store.manifest() or {}

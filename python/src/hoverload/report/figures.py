@@ -22,9 +22,9 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import metrics as M
-from .master import Run
+from ..master import Run
 from .plotting import fixed_margins, pyplot
-from .scenarios import LAW_LABELS, Scenario
+from ..scenarios import LAW_LABELS, Scenario
 
 __all__ = ["PLOT_BUCKETS", "RunCurves", "run_curves", "plot_scenario", "plot_drift"]
 

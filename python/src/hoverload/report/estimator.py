@@ -6,10 +6,10 @@
 - :func:`drift_blocks`: E2's figures of SPEC 4 (m_hat and d_hat at 60, 300, 600 s, max |m_hat - m|
   and max |d_hat| over 60-600 s, rms e) for both regressors and the super-twisting run, beside
   SPEC 2.h's figures from an independent simulation, beside the figure of m_hat and d_hat against
-  time for both regressors (:func:`hoverload.report_figures.plot_drift` draws it; :func:`drift_pairs`
+  time for both regressors (:func:`hoverload.report.figures.plot_drift` draws it; :func:`drift_pairs`
   picks its runs).
 
-Nothing is typed in: every number comes from the runs' metrics (:mod:`hoverload.metrics`).
+Nothing is typed in: every number comes from the runs' metrics (:mod:`hoverload.report.metrics`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any, Callable, Mapping, Sequence, TypeVar
 import numpy as np
 
 from . import metrics as M
-from .master import Run
+from ..master import Run
 
 __all__ = ["V1_NAME", "SPEC_E2", "DRIFT_LINES", "v1_blocks", "drift_pairs", "drift_blocks"]
 
@@ -170,7 +170,7 @@ def _drift_row(label: str, r: Run, d: M.DriftStats) -> list[str]:
 
 def drift_blocks(runs: Sequence[Run], ms: dict[int, M.RunMetrics], figures: Mapping[float, Path]) -> list[Block]:
     """The "estimator drift" section, with its figure per step (``figures``: step -> PNG, drawn
-    by :func:`hoverload.report_figures.plot_drift`)."""
+    by :func:`hoverload.report.figures.plot_drift`)."""
     steps = sorted({r.step for r in runs if r.scenario.drift_times and r.step})
     if not steps:
         return []

@@ -15,8 +15,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .report import ReportOptions, make_report
-from .report_pool import default_jobs
+from .document import ReportOptions, make_report
+from .pool import default_jobs
 
 __all__ = ["bench_report"]
 

@@ -1,9 +1,9 @@
-"""The report's work: its runs and figures as tasks, flown and drawn by a :class:`~hoverload.report_pool.TaskPool`.
+"""The report's work: its runs and figures as tasks, flown and drawn by a :class:`~hoverload.report.pool.TaskPool`.
 
 :func:`plan` lists the runs (:class:`RunSpec`, in the report's order), :func:`figure_plan` the
 figures and the runs each draws.  :func:`execute` submits every run, longest first; a run's task
 (:func:`fly_spec`, in a worker) flies it, computes its SPEC 5 metrics, writes its CSV and JSON and
-reduces it to its figures' curves (:func:`hoverload.report_figures.run_curves`); as soon as the last
+reduces it to its figures' curves (:func:`hoverload.report.figures.run_curves`); as soon as the last
 run of a figure is back, the figure is submitted ahead of the remaining runs (:func:`draw_figure`).
 The results come back in plan order, whatever the number of workers: records, metrics and files
 are the same with ``jobs=1`` (everything in this process, one task after the other) and ``jobs=N``.
@@ -16,13 +16,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from . import estimator_report as ER
+from . import estimator as ER
 from . import metrics as M
-from .master import DEFAULT_CONTROLLER_FMU, Run, fly, write_run
-from .progress import Progress
-from .report_figures import RunCurves, plot_drift, plot_scenario, run_curves
-from .report_pool import TaskPool, default_jobs
-from .scenarios import LAWS, SCENARIOS, Companion, Scenario
+from ..master import DEFAULT_CONTROLLER_FMU, Run, fly, write_run
+from ..progress import Progress
+from .figures import RunCurves, plot_drift, plot_scenario, run_curves
+from .pool import TaskPool, default_jobs
+from ..scenarios import LAWS, SCENARIOS, Companion, Scenario
 
 __all__ = ["ReportOptions", "RunSpec", "FlownRun", "FigureSpec", "plan", "figure_plan", "fly_spec", "draw_figure",
            "execute"]

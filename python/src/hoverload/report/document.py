@@ -9,12 +9,12 @@ communication steps (``Scenario.steps``: 1 ms, and 10 ms where the sampling matt
 - ``<scenario>_<step>.png``: altitude and reference, error, thrust, m_hat against the true mass,
   d_hat and velocity error, both laws overlaid (companions dashed, in their law's colour);
 - ``E2_drift_<step>.png``: E2's m_hat, d_hat and rms e against time for both regressors and the
-  super-twisting run (:mod:`hoverload.estimator_report`, which also writes the "v1 beside v2" and
+  super-twisting run (:mod:`hoverload.report.estimator`, which also writes the "v1 beside v2" and
   "estimator drift" sections);
 - ``report.md`` (figures linked) and ``report.html`` (self-contained, figures as data URIs), with
   the claims table, a metrics table per scenario and the run table with the step rates.
 
-The claim verdicts are computed by :mod:`hoverload.claims`; nothing here types one in.
+The claim verdicts are computed by :mod:`hoverload.report.claims`; nothing here types one in.
 """
 
 from __future__ import annotations
@@ -33,12 +33,12 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import claims as C
-from . import estimator_report as ER
+from . import estimator as ER
 from . import metrics as M
-from .master import Run
-from .report_pool import TaskError
-from .report_tasks import ReportOptions, RunSpec, execute, figure_plan, plan
-from .scenarios import Scenario
+from ..master import Run
+from .pool import TaskError
+from .tasks import ReportOptions, RunSpec, execute, figure_plan, plan
+from ..scenarios import Scenario
 
 __all__ = ["ReportOptions", "RunSpec", "Report", "TaskError", "plan", "make_report", "claims_text",
            "readme_claims_table", "update_readme"]
@@ -165,7 +165,7 @@ def _claims_blocks(claims: Sequence[C.ClaimResult]) -> list[Block]:
         ten = C.figures_text(c.figures_10ms) if c.figures_10ms else "-"
         rows.append([str(c.number), c.claim, c.source, measured, ten, c.direction_text + ": " + c.basis(), f"**{c.verdict}**"])
     text = (
-        f"Verdicts are computed by `hoverload.claims` from the 1 ms runs, never typed in. A figure is "
+        f"Verdicts are computed by `hoverload.report.claims` from the 1 ms runs, never typed in. A figure is "
         f"*within* if it is within a factor {C.FACTOR:g} of the paper's, *favourable* / *unfavourable* if "
         f"better / worse than that (for an ST-SMC figure, favourable means the baseline does even worse than "
         f"the paper says). **not reproduced**: the paper's direction fails; **direction only**: it holds but "

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from .scenarios import Scenario
+    from ..scenarios import Scenario
 
 __all__ = [
     "SETTLING_STEP_FRACTION",

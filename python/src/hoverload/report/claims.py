@@ -37,10 +37,10 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 from . import metrics as M
-from .scenarios import E1, S1A, S2, S3
+from ..scenarios import E1, S1A, S2, S3
 
 if TYPE_CHECKING:
-    from .master import Run
+    from ..master import Run
 
 __all__ = [
     "FACTOR",

@@ -11,8 +11,8 @@ from os import PathLike
 from pathlib import Path
 from typing import Sequence
 
-from .report import Report, ReportOptions, make_report
-from .scenarios import SCENARIOS, Scenario
+from .document import Report, ReportOptions, make_report
+from ..scenarios import SCENARIOS, Scenario
 
 __all__ = ["run_demo"]
 
@@ -26,7 +26,7 @@ def run_demo(
     max_duration: float | None = None,
     progress: bool = True,
 ) -> Report:
-    """Fly the report's runs and write it into ``out_dir`` (see :func:`hoverload.report.make_report`)."""
+    """Fly the report's runs and write it into ``out_dir`` (see :func:`hoverload.report.document.make_report`)."""
     return make_report(
         ReportOptions(
             plant=plant,
