@@ -4,7 +4,7 @@ use crate::compile::{self, Linux64};
 use crate::fmus::{self, Fmi, FmuSpec};
 use crate::platforms::{self, Platform};
 use crate::process::{cargo, run};
-use crate::{assemble, figures, ssp, venv};
+use crate::{assemble, engine, figures, ssp, venv};
 use hoverload::core::Model;
 use hoverload::models::controller::AltitudeController;
 use hoverload::models::plant::QuadrotorPlant;
@@ -126,7 +126,7 @@ impl BuildOptions {
 }
 
 /// `cargo fmu build`: set up `.venv` (the build tools come from it), compile the planned
-/// platforms, package every FMU and the SSP. Writes `target/fmu/<id>.fmu` (FMI 2.0),
+/// platforms and the native engine's extension (into `.venv`), package every FMU and the SSP. Writes `target/fmu/<id>.fmu` (FMI 2.0),
 /// `target/fmu/fmi3/<id>.fmu` (FMI 3.0) and `target/fmu/ClosedLoop.ssp`.
 pub fn build(root: &Path, opts: &BuildOptions) -> Result<(), String> {
     build_with(root, opts, compile::Extras::None)
@@ -167,7 +167,15 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             platforms::MINGW_GCC
         );
     }
-    let built = compile::compile(root, &plan, extras)?;
+    // The native engine's extension beside the FMUs (engine.rs).
+    let engine_root = root.to_path_buf();
+    let native = std::thread::spawn(move || engine::build(&engine_root));
+    let built = compile::compile(root, &plan, extras);
+    let native = native
+        .join()
+        .unwrap_or_else(|_| Err("the native engine's build panicked".into()));
+    let built = built?;
+    native?;
     let figures = figures::s2_figures()?;
     let mut fmi2_archives = BTreeMap::new();
     for &fmi in &plan.versions {

@@ -10,6 +10,7 @@ pub mod compile;
 pub mod description;
 pub mod description3;
 pub mod docs;
+pub mod engine;
 pub mod figures;
 pub mod fmus;
 pub mod licenses;

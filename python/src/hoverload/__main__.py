@@ -1,7 +1,7 @@
 """Command line of the Hoverload harness.
 
-    python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python [--fmi 2|3] --out DIR
-    python -m hoverload report [--plant fmu|python] [--fmi 2|3] [--out out]
+    python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python [--fmi 2|3] [--engine fmpy|native] --out DIR
+    python -m hoverload report [--plant fmu|python] [--fmi 2|3] [--engine native|fmpy] [--out out]
     python -m hoverload demo ...            (alias of report, what `cargo fmu demo` runs)
     python -m hoverload bench [--rounds N] [--duration S]   (harness cost vs fmpy's call floor)
     python -m hoverload bench report [--rounds N] [--duration S] [--jobs N]   (the report: serial vs the pool)
@@ -16,6 +16,8 @@ CSVs, figures, ``report.md`` and a self-contained ``report.html``, and prints th
 report from ``OUT/report.md``.  ``campaign``, ``replay`` and ``bench campaign``: :mod:`hoverload.campaign`.
 The plant is the ``QuadrotorPlant`` FMU (``--plant fmu``) or the pure-Python plant
 (``--plant python``); by default the FMU when it has been built, else the Python plant.
+``--engine``: the co-simulation engine (:mod:`hoverload.engines`): ``native`` (the loop in Rust; the
+default of ``report``, ``demo`` and ``campaign``) or ``fmpy`` (the reference; the default of ``run``).
 ``--fmi 3`` flies the FMI 3.0 FMUs (``target/fmu/fmi3/``) instead of the FMI 2.0 ones
 (``target/fmu/``, the default ``--fmi 2``); the records are the same bit for bit.
 Errors (unknown scenario, missing FMU, FMI failure) are reported without a traceback.
@@ -57,6 +59,13 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
 
 
+def engine_option(p: argparse.ArgumentParser, default: str) -> None:
+    """``--engine native|fmpy`` (:mod:`hoverload.engines`)."""
+    p.add_argument("--engine", choices=("native", "fmpy"), default=default,
+                   help=f"co-simulation engine: native (the loop in Rust, built by `cargo fmu build`) or fmpy "
+                        f"(the reference, in Python); the same records bit for bit (default {default})")
+
+
 def fmi_version_of(path: Path) -> int | None:
     """The major FMI version an FMU's modelDescription.xml declares (None: not readable)."""
     import re
@@ -92,6 +101,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a parameter: controller.NAME=VALUE or plant.NAME=VALUE (repeatable)")
     run.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
     _common(run)
+    engine_option(run, "fmpy")
     for name, helptext in (("report", "fly every scenario with both laws; write CSVs, figures, report.md/.html"),
                            ("demo", "alias of report (what `cargo fmu demo` runs)")):
         rep = sub.add_parser(name, help=helptext)
@@ -104,6 +114,10 @@ def _parser() -> argparse.ArgumentParser:
         rep.add_argument("--jobs", type=int, default=None, metavar="N",
                          help="worker processes flying the runs and drawing the figures (default: one per core; "
                               "1: all in this process)")
+        rep.add_argument("--engine", choices=("native", "fmpy"), default=None,
+                         help="co-simulation engine: native (the loop in Rust, built by `cargo fmu build`) or fmpy "
+                              "(the reference, in Python); the same records bit for bit (default native, fmpy with "
+                              "the Python plant)")
         if name == "demo":
             rep.add_argument("--no-campaign", action="store_true", help="do not fly the quick campaign after the report")
         rep.add_argument("--readme", type=Path, default=None, metavar="README.md",
@@ -153,6 +167,18 @@ def _choose_plant(args: argparse.Namespace) -> str:
     return str(args.plant)
 
 
+def _check_engine(engine: str, plant: str) -> None:
+    from .engines import check_engine
+    from .engines.native import extension
+
+    try:
+        check_engine(engine, plant)
+        if engine == "native":
+            extension()
+    except (ValueError, RuntimeError) as exc:
+        raise UsageError(str(exc)) from None
+
+
 def _parse_value(text: str) -> float | int | bool | str:
     low = text.strip().lower()
     if low in ("true", "false"):
@@ -194,6 +220,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise UsageError("--step must be > 0")
     ctrl_over, plant_over = _overrides(args.overrides)
     plant = _choose_plant(args)
+    _check_engine(args.engine, plant)
     from .master import fly, write_run
     from .report.metrics import compute_metrics
     from .progress import Progress
@@ -204,12 +231,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         run = fly(sc, args.law, step=args.step, duration=args.duration, plant=plant, controller_fmu=args.fmu,
                   plant_fmu=args.plant_fmu, controller_parameters=ctrl_over,  # type: ignore[arg-type]
-                  plant_parameters=plant_over, progress=progress.update)  # type: ignore[arg-type]
+                  plant_parameters=plant_over, progress=progress.update, engine=args.engine)  # type: ignore[arg-type]
     finally:
         progress.close()
     csv = write_run(run, args.out)
     m = compute_metrics(run.record, sc, run.duration)
-    print(f"{sc.id} {run.law} {run.step_label}, plant {run.plant_description}")
+    print(f"{sc.id} {run.law} {run.step_label}, plant {run.plant_description}, engine {run.engine}")
     print(f"  {run.record.size} steps in {run.wall_time:.2f} s ({run.steps_per_second / 1e3:.1f}k steps/s) -> {csv}")
     for s in m.steps:
         print(f"  reference {s.z_from:g} -> {s.z_to:g} m at {s.time:g} s: ts(2 %) = {_t(s.ts_band)}, ts(1 mm) = {_t(s.ts_1mm)}")
@@ -238,6 +265,8 @@ def _cmd_report(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     plant = _choose_plant(args)
+    engine = args.engine or ("native" if plant == "fmu" else "fmpy")
+    _check_engine(engine, plant)
     from .report.document import ReportOptions, claims_text, make_report
     from .scenarios import SCENARIOS
 
@@ -252,6 +281,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         write_csv=not args.no_csv,
         progress=not args.quiet,
         jobs=args.jobs,
+        engine=engine,
     )
     report = make_report(options)
     print(claims_text(report.claims, report.plant_description))
@@ -276,7 +306,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         if plant != "fmu":
             print("note: the quick campaign needs the plant FMU (`cargo fmu build`); not flown", file=sys.stderr)
             return 0
-        result = fly_quick(args.out, args.fmu, args.plant_fmu, progress=not args.quiet)
+        result = fly_quick(args.out, args.fmu, args.plant_fmu, progress=not args.quiet, engine=engine)
         link_from_report(args.out, result)
         print(f"quick campaign: {result.stored} runs -> {result.report} (linked from {report.markdown_path})")
     return 0
@@ -346,10 +376,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - sorted below; unknown errors keep their traceback
+        from .engines.native import NativeEngineMissing
         from .fmi import FMUInterfaceError, SimulationError
         from .report.pool import TaskError
 
-        if isinstance(exc, (SimulationError, TaskError)):
+        if isinstance(exc, (SimulationError, TaskError, NativeEngineMissing)):
             print(f"error: {exc}", file=sys.stderr)
             return 1
         if isinstance(exc, (FMUInterfaceError, KeyError, ValueError, OSError, zipfile.BadZipFile)):

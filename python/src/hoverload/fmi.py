@@ -32,7 +32,7 @@ from functools import partial
 from os import PathLike
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -52,6 +52,7 @@ __all__ = [
     "STATUS_NAMES",
     "ParamValue",
     "open_instance",
+    "format_log",
 ]
 
 STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
@@ -70,6 +71,13 @@ def status_name(status: int | None, prefix: str = "fmi2") -> str:
     if 0 <= status < len(STATUS_NAMES) - (prefix == "fmi3"):
         return f"{STATUS_NAMES[status].replace('fmi2', prefix)} ({status})"
     return f"illegal status {status}"
+
+
+def format_log(log: Iterable[tuple[int, str, str]], min_status: int = 0) -> list[str]:
+    """Log messages ``(status, category, message)`` as text, ``[STATUS] category: message``, those of
+    ``min_status`` or worse (both engines' logs)."""
+    labels = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+    return [f"[{labels[s] if 0 <= s < 6 else s}] {c}: {m}" for s, c, m in log if s >= min_status]
 
 
 class FMUInterfaceError(RuntimeError):
@@ -229,10 +237,7 @@ class FMUInstance:
 
     def log_lines(self, min_status: int = 0) -> list[str]:
         """The captured log as text, ``[STATUS] category: message``."""
-        labels = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
-        return [
-            f"[{labels[s] if 0 <= s < 6 else s}] {c}: {m}" for s, c, m in self.log if s >= min_status
-        ]
+        return format_log(self.log, min_status)
 
     def error(self, call: str, status: int | None, where: str, detail: str = "") -> FMIError:
         """An :class:`FMIError` for this instance with its captured log."""

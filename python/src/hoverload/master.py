@@ -208,6 +208,8 @@ class Run:
     fmu_log: list[str] = field(default_factory=list)
     """Log lines of status fmi2Warning or worse the FMUs sent during the run."""
     csv_path: Path | None = None
+    engine: str = "fmpy"
+    """The co-simulation engine that flew it (:mod:`hoverload.engines`)."""
 
     @property
     def duration(self) -> float:
@@ -257,6 +259,7 @@ class Run:
             if sc.noise is None
             else {"sigma_z": sc.noise.sigma_z, "sigma_vz": sc.noise.sigma_vz, "seed": self.noise_seed,
                   "generator": "numpy.random.default_rng(seed): n samples of z noise, then n of vz noise"},
+            "engine": self.engine,
             "wall_time_s": self.wall_time,
             "steps_per_second": self.steps_per_second,
             "fmu_log": self.fmu_log,
@@ -273,8 +276,11 @@ class Rig:
     """The controller and the plant of a flight: two :class:`~hoverload.components.Component` s.
 
     ``fly(..., rig=rig)`` reuses them (FMU instances through ``fmi2Reset``); without a rig, ``fly``
-    opens one for the run and closes it after.
+    opens one for the run and closes it after.  This is the ``fmpy`` engine's rig; the native one,
+    :class:`hoverload.engines.native.NativeRig`, has the same interface (:mod:`hoverload.engines`).
     """
+
+    engine = "fmpy"
 
     def __init__(
         self,
@@ -292,6 +298,14 @@ class Rig:
         except BaseException:
             self.controller.close()
             raise
+
+    def start(self, rows: _Rows, plan: _Plan) -> None:
+        """Initialise both components on the row (:func:`_start`)."""
+        _start(self, rows, plan)
+
+    def loop(self, rows: _Rows, plan: _Plan, progress: ProgressCallback | None, every: int, watch: Watch | None) -> int:
+        """Fly every step (:func:`_loop`)."""
+        return _loop(self, rows, plan, progress, every, watch)
 
     def close(self) -> None:
         try:
@@ -455,8 +469,9 @@ def fly(
     companion: str | None = None,
     progress: ProgressCallback | None = None,
     progress_every: int = 2000,
-    rig: Rig | None = None,
+    rig: Any = None,
     watch: Watch | None = None,
+    engine: str = "fmpy",
 ) -> Run:
     """Fly ``scenario`` with one law; see the module docstring.
 
@@ -464,18 +479,23 @@ def fly(
     scenario's) must then be its last point, or be a whole number of ``step``.  The overrides
     replace the scenario's parameters.  ``progress(done, total)`` and ``watch(rows)`` are called
     every ``progress_every`` steps.  ``rig``: reuse these components (``plant``, ``controller_fmu``
-    and ``plant_fmu`` are then the rig's).  A failed or stopped run raises a
+    and ``plant_fmu`` are then the rig's, and so is the engine).  ``engine``: ``"fmpy"`` (the
+    reference, default) or ``"native"`` (:mod:`hoverload.engines`; the same record bit for bit).
+    A failed or stopped run raises a
     :class:`SimulationError` whose ``record`` holds the rows flown and ``time`` the failing step.
     """
     lname = law_name(law)
     plan = _plan(scenario, lname, step, grid, duration, controller_parameters, plant_parameters, companion)
     own = rig is None
-    rig = Rig(plant, controller_fmu, plant_fmu) if rig is None else rig
+    if rig is None:
+        from .engines import open_rig
+
+        rig = open_rig(engine, plant, controller_fmu, plant_fmu)
     rows = _Rows(plan.n)
     try:
-        _start(rig, rows, plan)
+        rig.start(rows, plan)
         t0 = perf_counter()
-        _loop(rig, rows, plan, progress, progress_every, watch)
+        rig.loop(rows, plan, progress, progress_every, watch)
         wall = perf_counter() - t0
         fmu_log = [f"controller: {line}" for line in rig.controller.log_lines(min_status=1)]
         fmu_log += [f"plant: {line}" for line in rig.plant.log_lines(min_status=1)]
@@ -492,6 +512,7 @@ def fly(
         wall_time=wall, plant_description=rig.plant.describe(), controller_fmu=rig.controller_fmu,
         controller_guid=rig.controller.guid, noise_seed=None if scenario.noise is None else scenario.noise.seed,
         companion=companion, controller_parameters=plan.cparams, plant_parameters=plan.pparams, fmu_log=fmu_log,
+        engine=rig.engine,
     )
 
 

@@ -1,8 +1,8 @@
 """Command line of the campaign: ``campaign``, ``replay`` and ``bench campaign`` (wired in ``__main__``).
 
     python -m hoverload campaign NAME|FILE --out DIR [--workers N] [--scheduler ADDRESS] [--runs N]
-                                 [--resume | --overwrite] [--quiet]
-    python -m hoverload replay DIR RUN
+                                 [--resume | --overwrite] [--engine native|fmpy] [--quiet]
+    python -m hoverload replay DIR RUN [--engine native|fmpy]
     python -m hoverload bench campaign [--runs N] [--campaign NAME|FILE]
 """
 
@@ -32,11 +32,19 @@ def add_parsers(sub: argparse._SubParsersAction, default_fmu: Path, default_plan
     c.add_argument("--batch", type=int, default=None, help="runs per Dask task (default: guided, long batches first and short ones last, at most 16 runs)")
     c.add_argument("--no-report", action="store_true", help="do not write report.md / report.html")
     c.add_argument("--quiet", action="store_true", help="no progress bar")
+    _engine(c)
     _fmus(c, default_fmu, default_plant_fmu)
     r = sub.add_parser("replay", help="re-fly one run of a campaign alone; check its row bit for bit; write its figure")
     r.add_argument("dir", type=Path, help="the campaign's folder")
     r.add_argument("run", type=int, help="the run's index (the report's 'run' column)")
+    _engine(r)
     _fmus(r, default_fmu, default_plant_fmu)
+
+
+def _engine(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=("native", "fmpy"), default="native",
+                   help="co-simulation engine: native (the loop in Rust, built by `cargo fmu build`, default) or "
+                        "fmpy (the reference, in Python); the same rows bit for bit")
 
 
 def _fmus(p: argparse.ArgumentParser, default_fmu: Path, default_plant_fmu: Path) -> None:
@@ -55,7 +63,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     campaign = load(args.campaign)
     result = run_campaign(campaign, args.out, controller_fmu=args.fmu, plant_fmu=args.plant_fmu, workers=args.workers,
                           scheduler=args.scheduler, runs=args.runs, resume=args.resume, overwrite=args.overwrite,
-                          progress=not args.quiet, report=not args.no_report, batch=args.batch)
+                          progress=not args.quiet, report=not args.no_report, batch=args.batch, engine=args.engine)
     if result.report is not None:
         print(f"report: {result.report} and {result.report.with_suffix('.html')}")
     for error in result.errors:
@@ -66,7 +74,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 def cmd_replay(args: argparse.Namespace) -> int:
     from .replay import replay
 
-    result = replay(args.dir, args.run, args.fmu, args.plant_fmu)
+    result = replay(args.dir, args.run, args.fmu, args.plant_fmu, engine=args.engine)
     row = result.row
     print(f"run {result.index} ({row['law']}, {row['group']}): status {row['status']}"
           + (f" ({row['message']})" if row["message"] else "")

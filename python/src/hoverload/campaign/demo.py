@@ -20,15 +20,16 @@ __all__ = ["fly_quick", "link_from_report", "DEMO_CAMPAIGN"]
 DEMO_CAMPAIGN = "quick"
 
 
-def fly_quick(out: Path, controller_fmu: Path, plant_fmu: Path, progress: bool = True) -> CampaignResult:
+def fly_quick(out: Path, controller_fmu: Path, plant_fmu: Path, progress: bool = True,
+              engine: str = "native") -> CampaignResult:
     folder = out / "campaign"
     campaign = load(DEMO_CAMPAIGN)
     try:
         return run_campaign(campaign, folder, controller_fmu=controller_fmu, plant_fmu=plant_fmu, resume=True,
-                            progress=progress)
+                            progress=progress, engine=engine)
     except CampaignError:  # another campaign or other FMUs in the folder: start again
         return run_campaign(campaign, folder, controller_fmu=controller_fmu, plant_fmu=plant_fmu, overwrite=True,
-                            progress=progress)
+                            progress=progress, engine=engine)
 
 
 def link_from_report(out: Path, result: CampaignResult) -> None:

@@ -68,7 +68,7 @@ def cost(batch: Batch) -> float:
 
 
 def make_batches(campaign: Campaign, specs: Sequence[RunSpec], controller_sha256: str, plant_sha256: str,
-                 workers: int, size: int | None = None) -> list[Batch]:
+                 workers: int, size: int | None = None, engine: str = "fmpy") -> list[Batch]:
     """The runs in batches, costliest runs first (ties in index order), in the order to fly them.
 
     ``size`` fixes the runs per batch; by default the batches are guided: each holds about
@@ -89,7 +89,8 @@ def make_batches(campaign: Campaign, specs: Sequence[RunSpec], controller_sha256
                 i += 1
             groups.append(group)
             left -= work
-    return [Batch(campaign, tuple(sorted(g, key=lambda s: s.index)), controller_sha256, plant_sha256) for g in groups]
+    return [Batch(campaign, tuple(sorted(g, key=lambda s: s.index)), controller_sha256, plant_sha256, engine)
+            for g in groups]
 
 
 @contextmanager

@@ -19,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from ..master import Rig, write_csv
+from ..engines import open_rig
+from ..master import write_csv
 from ..report.plotting import pyplot
 from .design import Campaign
 from .mission import PICKUP, RELEASE, Z_REF, fly_run_record, mission_scenario
@@ -55,7 +56,8 @@ def compare_rows(new: dict[str, Any], stored: dict[str, Any]) -> list[str]:
     return [f"{k}: {new.get(k)!r} != {stored[k]!r}" for k in stored if not _same(new.get(k), stored[k])]
 
 
-def replay(out: str | Path, index: int, controller_fmu: Path, plant_fmu: Path, figure: bool = True) -> ReplayResult:
+def replay(out: str | Path, index: int, controller_fmu: Path, plant_fmu: Path, figure: bool = True,
+           engine: str = "native") -> ReplayResult:
     """Re-fly run ``index`` of the campaign in ``out``; see the module docstring."""
     out = Path(out)
     store = Store(out)
@@ -75,7 +77,7 @@ def replay(out: str | Path, index: int, controller_fmu: Path, plant_fmu: Path, f
     if not hits:
         raise CampaignError(f"{out}: run {index} is not stored (runs 0-{len(campaign) - 1}; {table.num_rows} stored)")
     spec = campaign.runs()[index]
-    with Rig("fmu", controller_fmu, plant_fmu) as rig:
+    with open_rig(engine, "fmu", controller_fmu, plant_fmu) as rig:
         row, record = fly_run_record(spec, campaign, rig)
     differences = compare_rows(row, hits[0])
     folder = out / "replay"

@@ -78,8 +78,15 @@ def _fmu(path: Path, role: str) -> Path:
 def run_campaign(campaign: Campaign, out: str | PathLike[str], *, controller_fmu: Path, plant_fmu: Path,
                  workers: int | None = None, scheduler: str | None = None, runs: int | None = None,
                  resume: bool = False, overwrite: bool = False, progress: bool = True, report: bool = True,
-                 batch: int | None = None) -> CampaignResult:
-    """Fly ``campaign`` into ``out``; see the module docstring."""
+                 batch: int | None = None, engine: str = "native") -> CampaignResult:
+    """Fly ``campaign`` into ``out`` with ``engine`` (:mod:`hoverload.engines`); see the module docstring."""
+    from ..engines import check_engine
+
+    check_engine(engine)
+    if engine == "native":
+        from ..engines.native import extension
+
+        extension()  # a missing extension is said here, not by every batch
     ctrl_path, plant_path = _fmu(Path(controller_fmu), "controller"), _fmu(Path(plant_fmu), "plant")
     check_against_fmus(campaign, read_model_description(str(ctrl_path)), read_model_description(str(plant_path)))
     if runs is not None and runs < 1:
@@ -104,7 +111,7 @@ def run_campaign(campaign: Campaign, out: str | PathLike[str], *, controller_fmu
             t0 = bar.t0 = time.perf_counter()  # flying time: the cluster's start-up is not counted
             bar.note(f"campaign {campaign.name}: {len(todo)} runs to fly ({len(wanted) - len(todo)} stored) on "
                      f"{n_workers} worker{'s' if n_workers > 1 else ''}" + (f" at {scheduler}" if scheduler else ""))
-            batches = make_batches(campaign, todo, shas["controller"], shas["plant"], n_workers, batch)
+            batches = make_batches(campaign, todo, shas["controller"], shas["plant"], n_workers, batch, engine)
 
             def on_result(result: BatchResult) -> None:
                 store.write(result.table)
@@ -117,7 +124,7 @@ def run_campaign(campaign: Campaign, out: str | PathLike[str], *, controller_fmu
     seconds = time.perf_counter() - t0
     bar.close()
     result = CampaignResult(Path(out), len(wanted), len(todo), len(store.stored()), seconds, errors, memory.summary())
-    _log_session(store, result, workers, scheduler)
+    _log_session(store, result, workers, scheduler, engine)
     if report:
         from .report import write_report
 
@@ -128,11 +135,13 @@ def run_campaign(campaign: Campaign, out: str | PathLike[str], *, controller_fmu
     return result
 
 
-def _log_session(store: Store, result: CampaignResult, workers: int | None, scheduler: str | None) -> None:
+def _log_session(store: Store, result: CampaignResult, workers: int | None, scheduler: str | None,
+                 engine: str) -> None:
     path = store.out / "engine.json"
     sessions = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else []
     sessions.append({
-        "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "scheduler": scheduler, "workers": workers,
+        "finished": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "engine": engine, "scheduler": scheduler,
+        "workers": workers,
         "runs_flown": result.flown, "seconds": result.seconds, "runs_per_second": result.runs_per_second,
         "errors": result.errors, "memory": result.memory,
     })

@@ -22,7 +22,7 @@ from typing import Any
 
 import pyarrow as pa
 
-from ..master import Rig
+from ..engines import open_rig
 from .design import Campaign, RunSpec
 from .mission import fly_run
 from .verdicts import rows_table
@@ -33,8 +33,8 @@ PLUGIN_NAME = "hoverload-fmus"
 
 _FMUS: dict[str, Path] = {}
 """SHA-256 -> the FMU's file on this worker."""
-_RIGS: dict[tuple[str, str], Rig] = {}
-"""(controller SHA-256, plant SHA-256) -> this process's rig."""
+_RIGS: dict[tuple[str, str, str], Any] = {}
+"""(controller SHA-256, plant SHA-256, engine) -> this process's rig (:mod:`hoverload.engines`)."""
 _STATS = {"runs": 0, "rebuilds": 0}
 
 
@@ -95,6 +95,8 @@ class Batch:
     specs: tuple[RunSpec, ...]
     controller_sha256: str
     plant_sha256: str
+    engine: str = "fmpy"
+    """The co-simulation engine that flies it (:mod:`hoverload.engines`)."""
 
     @property
     def first(self) -> int:
@@ -112,20 +114,20 @@ class BatchResult:
     """pid, host, rss (bytes), runs flown by this process so far, rig rebuilds, wall and CPU seconds of the batch."""
 
 
-def _rig(batch: Batch) -> Rig:
-    key = (batch.controller_sha256, batch.plant_sha256)
+def _rig(batch: Batch) -> Any:
+    key = (batch.controller_sha256, batch.plant_sha256, batch.engine)
     rig = _RIGS.get(key)
     if rig is None:
-        missing = [s for s in key if s not in _FMUS]
+        missing = [s for s in key[:2] if s not in _FMUS]
         if missing:
             raise RuntimeError(f"FMU(s) {', '.join(m[:12] for m in missing)} were not shipped to this worker "
                                f"(the {PLUGIN_NAME} plugin did not run here)")
-        rig = _RIGS[key] = Rig("fmu", _FMUS[key[0]], _FMUS[key[1]])
+        rig = _RIGS[key] = open_rig(batch.engine, "fmu", _FMUS[key[0]], _FMUS[key[1]])
     return rig
 
 
 def _drop_rig(batch: Batch) -> None:
-    rig = _RIGS.pop((batch.controller_sha256, batch.plant_sha256), None)
+    rig = _RIGS.pop((batch.controller_sha256, batch.plant_sha256, batch.engine), None)
     if rig is not None:
         rig.close()
         _STATS["rebuilds"] += 1
@@ -149,17 +151,17 @@ def fly_batch(batch: Batch) -> BatchResult:
 
 
 def fly_local(campaign: Campaign, specs: list[RunSpec] | tuple[RunSpec, ...], controller_fmu: Path,
-              plant_fmu: Path) -> pa.Table:
-    """The plain loop: fly ``specs`` in this process on one reused rig (rebuilt after a failed run, as
-    :func:`fly_batch` does), no Dask; the rows as a table."""
+              plant_fmu: Path, engine: str = "fmpy") -> pa.Table:
+    """The plain loop: fly ``specs`` in this process on one reused rig of ``engine`` (rebuilt after a
+    failed run, as :func:`fly_batch` does), no Dask; the rows as a table."""
     rows = []
-    rig = Rig("fmu", controller_fmu, plant_fmu)
+    rig = open_rig(engine, "fmu", controller_fmu, plant_fmu)
     try:
         for spec in specs:
             rows.append(fly_run(spec, campaign, rig))
             if rows[-1]["status"] != "ok":
                 rig.close()
-                rig = Rig("fmu", controller_fmu, plant_fmu)
+                rig = open_rig(engine, "fmu", controller_fmu, plant_fmu)
     finally:
         rig.close()
     return rows_table(rows)

@@ -44,6 +44,8 @@ class ReportOptions:
     progress: bool = True
     jobs: int | None = None
     """Worker processes (None: one per core; 1: everything in this process, one task after the other)."""
+    engine: str = "fmpy"
+    """The co-simulation engine (:mod:`hoverload.engines`; the command line's default is native)."""
 
 
 @dataclass(frozen=True)
@@ -138,7 +140,7 @@ def fly_spec(spec: RunSpec, options: ReportOptions, progress: Callable[[int, int
     run = fly(spec.scenario, spec.law, step=spec.step, duration=spec.duration, plant=options.plant,
               controller_fmu=options.controller_fmu, plant_fmu=options.plant_fmu,
               controller_parameters=spec.companion.controller if spec.companion else None,
-              companion=spec.companion_name, progress=progress)
+              companion=spec.companion_name, progress=progress, engine=options.engine)
     metrics = M.compute_metrics(run.record, spec.scenario, run.duration)
     if options.write_csv:
         write_run(run, options.out)

@@ -1,0 +1,335 @@
+//! The Python extension module `hoverload_engine`: the native engine (`hoverload-engine`) as two
+//! classes the Python side of `hoverload.engine.native` drives.
+//!
+//! - `Fmu`: one FMU binary and its instance, every lifecycle call returning the FMI status as the
+//!   C function did (the Python side turns a status into the same `FMIError` the fmpy engine
+//!   raises), and the FMU's log;
+//! - `Flight`: one flight's wiring (row columns and value references), schedule (grid, steps,
+//!   reference, noise, drawn in Python) and row; `fly(controller, plant, out, k0, k1)` flies steps
+//!   `k0..k1` without the GIL and copies their rows into `out` (a view into the record buffer);
+//!   `floor` is the benchmark's floor (the same FMU calls, nothing of the master).
+//!
+//! No `unsafe` here: buffers are read and written through PyO3's safe copies.
+
+use engine::closed_loop::{self, Call, Failure, Port, Schedule, Scratch, Who, Wiring};
+use engine::{Instance, Library, Version};
+use pyo3::buffer::PyBuffer;
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// One FMU binary and its instance (see the module comment).
+#[pyclass(module = "hoverload_engine")]
+struct Fmu {
+    inst: Instance,
+}
+
+fn version_of(v: u8) -> PyResult<Version> {
+    match v {
+        2 => Ok(Version::V2),
+        3 => Ok(Version::V3),
+        _ => Err(PyValueError::new_err(format!(
+            "FMI version {v}: expected 2 or 3"
+        ))),
+    }
+}
+
+#[pymethods]
+impl Fmu {
+    /// Load the binary `path` of FMI `version` (2 or 3); OSError names what failed.
+    #[new]
+    fn new(path: PathBuf, version: u8) -> PyResult<Self> {
+        let lib = Library::load(&path, version_of(version)?).map_err(PyOSError::new_err)?;
+        Ok(Fmu {
+            inst: Instance::new(lib),
+        })
+    }
+
+    /// The FMI version (2 or 3).
+    #[getter]
+    fn version(&self) -> u8 {
+        match self.inst.version() {
+            Version::V2 => 2,
+            Version::V3 => 3,
+        }
+    }
+
+    #[getter]
+    fn instantiated(&self) -> bool {
+        self.inst.instantiated()
+    }
+
+    /// Create the instance; None, or why not (the FMU returned NULL).
+    fn instantiate(
+        &mut self,
+        name: &str,
+        token: &str,
+        resources: &str,
+        visible: bool,
+        logging_on: bool,
+    ) -> Option<String> {
+        self.inst
+            .instantiate(name, token, resources, visible, logging_on)
+            .err()
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: Vec<String>) -> i32 {
+        self.inst.set_debug_logging(on, &categories)
+    }
+
+    /// None, or `(function, status)` of the call that failed.
+    #[pyo3(signature = (start, stop=None))]
+    fn enter_initialization(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Option<(&'static str, i32)> {
+        self.inst.enter_initialization(start, stop).err()
+    }
+
+    fn exit_initialization(&mut self) -> i32 {
+        self.inst.exit_initialization()
+    }
+
+    fn reset(&mut self) -> i32 {
+        self.inst.reset()
+    }
+
+    fn terminate(&mut self) -> i32 {
+        self.inst.terminate()
+    }
+
+    fn free_instance(&mut self) {
+        self.inst.free_instance()
+    }
+
+    fn set_real(&mut self, vrs: Vec<u32>, values: Vec<f64>) -> PyResult<i32> {
+        if vrs.len() != values.len() {
+            return Err(PyValueError::new_err("as many values as value references"));
+        }
+        Ok(self.inst.set_real(&vrs, &values))
+    }
+
+    /// `(status, values)`.
+    fn get_real(&mut self, vrs: Vec<u32>) -> (i32, Vec<f64>) {
+        let mut values = vec![0.0; vrs.len()];
+        (self.inst.get_real(&vrs, &mut values), values)
+    }
+
+    /// `(status, values)`, each 0.0 / 1.0 as the row holds it.
+    fn get_boolean(&mut self, vrs: Vec<u32>) -> (i32, Vec<f64>) {
+        let mut values = vec![0.0; vrs.len()];
+        (self.inst.get_boolean(&vrs, &mut values), values)
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> i32 {
+        self.inst.set_integer(vr, value)
+    }
+
+    fn set_int64(&mut self, vr: u32, value: i64) -> i32 {
+        self.inst.set_int64(vr, value)
+    }
+
+    fn set_boolean(&mut self, vr: u32, value: bool) -> i32 {
+        self.inst.set_boolean(vr, value)
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) -> i32 {
+        self.inst.set_string(vr, value)
+    }
+
+    /// The FMU's messages kept, `(status, category, message)`, oldest first.
+    fn log(&self) -> Vec<(i32, String, String)> {
+        self.inst.log().lines()
+    }
+
+    fn clear_log(&self) {
+        self.inst.log().clear()
+    }
+}
+
+fn floats(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let buf = PyBuffer::<f64>::get(obj)
+        .map_err(|e| PyValueError::new_err(format!("{what}: a float64 buffer expected ({e})")))?;
+    buf.to_vec(py)
+}
+
+fn port((vrs, cols): (Vec<u32>, Vec<usize>)) -> Port {
+    Port { vrs, cols }
+}
+
+fn failure_tuple(f: Failure) -> (usize, &'static str, &'static str, i32) {
+    let who = match f.who {
+        Who::Controller => "controller",
+        Who::Plant => "plant",
+    };
+    let call = match f.call {
+        Call::SetReal => "set_real",
+        Call::DoStep => "do_step",
+        Call::GetReal => "get_real",
+        Call::GetBoolean => "get_boolean",
+    };
+    (f.k, who, call, f.status)
+}
+
+type PortArg = (Vec<u32>, Vec<usize>);
+type FailureTuple = (usize, &'static str, &'static str, i32);
+
+/// One flight (see the module comment).
+#[pyclass(module = "hoverload_engine")]
+struct Flight {
+    wiring: Wiring,
+    schedule: Schedule,
+    scratch: Scratch,
+    row: Vec<f64>,
+    chunk: Vec<f64>,
+}
+
+#[pymethods]
+impl Flight {
+    /// `ports`: (value references, row columns) of the controller's inputs, real outputs, Boolean
+    /// outputs, the plant's inputs and outputs; `columns`: z, vz, z_meas, vz_meas, z_ref;
+    /// `ts` (n + 1 points), `hs`, `z_ref`, `nz`, `nv` (n each): float64 buffers.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        width: usize,
+        ports: (PortArg, PortArg, PortArg, PortArg, PortArg),
+        columns: (usize, usize, usize, usize, usize),
+        ts: &Bound<'_, PyAny>,
+        hs: &Bound<'_, PyAny>,
+        z_ref: &Bound<'_, PyAny>,
+        nz: &Bound<'_, PyAny>,
+        nv: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let (ci, co, cb, pi, po) = ports;
+        let (z, vz, z_meas, vz_meas, z_ref_col) = columns;
+        let wiring = Wiring {
+            width,
+            controller_inputs: port(ci),
+            controller_real_outputs: port(co),
+            controller_bool_outputs: port(cb),
+            plant_inputs: port(pi),
+            plant_outputs: port(po),
+            z,
+            vz,
+            z_meas,
+            vz_meas,
+            z_ref: z_ref_col,
+        };
+        wiring.check().map_err(PyValueError::new_err)?;
+        let schedule = Schedule {
+            ts: floats(py, ts, "ts")?,
+            hs: floats(py, hs, "hs")?,
+            z_ref: floats(py, z_ref, "z_ref")?,
+            nz: floats(py, nz, "nz")?,
+            nv: floats(py, nv, "nv")?,
+        };
+        schedule.check().map_err(PyValueError::new_err)?;
+        Ok(Flight {
+            scratch: Scratch::new(&wiring),
+            row: vec![0.0; width],
+            chunk: Vec::new(),
+            wiring,
+            schedule,
+        })
+    }
+
+    /// Steps of the flight.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.schedule.steps()
+    }
+
+    /// The row as the loop holds it now.
+    fn row(&self) -> Vec<f64> {
+        self.row.clone()
+    }
+
+    /// Replace the row (after the initialisation, which the Python side does call by call).
+    fn set_row(&mut self, values: Vec<f64>) -> PyResult<()> {
+        if values.len() != self.row.len() {
+            return Err(PyValueError::new_err(format!(
+                "the row has {} columns, not {}",
+                self.row.len(),
+                values.len()
+            )));
+        }
+        self.row = values;
+        Ok(())
+    }
+
+    /// Fly steps `k0..k1` and copy their rows into `out` (a writable float64 buffer of
+    /// `(k1 - k0) x width` values); None, or `(k, "controller"|"plant", role, status)` of the
+    /// failed call (`out` then holds the rows before `k`).
+    fn fly(
+        &mut self,
+        py: Python<'_>,
+        mut controller: PyRefMut<'_, Fmu>,
+        mut plant: PyRefMut<'_, Fmu>,
+        out: &Bound<'_, PyAny>,
+        k0: usize,
+        k1: usize,
+    ) -> PyResult<Option<FailureTuple>> {
+        if k0 > k1 || k1 > self.schedule.steps() {
+            return Err(PyValueError::new_err(format!(
+                "steps {k0}..{k1} outside 0..{}",
+                self.schedule.steps()
+            )));
+        }
+        let out = PyBuffer::<f64>::get(out)?;
+        let width = self.wiring.width;
+        if out.item_count() != (k1 - k0) * width || out.readonly() {
+            return Err(PyValueError::new_err(format!(
+                "out must be a writable buffer of {} x {width} float64",
+                k1 - k0
+            )));
+        }
+        self.chunk.resize((k1 - k0) * width, 0.0);
+        let (c, p) = (&mut controller.inst, &mut plant.inst);
+        let Flight {
+            wiring,
+            schedule,
+            scratch,
+            row,
+            chunk,
+        } = self;
+        let result =
+            py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, k0, k1));
+        out.copy_from_slice(py, chunk)?;
+        Ok(result.err().map(failure_tuple))
+    }
+
+    /// The benchmark's floor: `steps` steps of `h` from `t0` with the two FMUs connected directly
+    /// (see `closed_loop::floor`); None, or the failure.
+    fn floor(
+        &mut self,
+        py: Python<'_>,
+        mut controller: PyRefMut<'_, Fmu>,
+        mut plant: PyRefMut<'_, Fmu>,
+        t0: f64,
+        h: f64,
+        steps: usize,
+    ) -> Option<FailureTuple> {
+        let (c, p) = (&mut controller.inst, &mut plant.inst);
+        let Flight {
+            wiring,
+            scratch,
+            row,
+            ..
+        } = self;
+        py.detach(|| closed_loop::floor(c, p, wiring, scratch, row, t0, h, steps))
+            .err()
+            .map(failure_tuple)
+    }
+}
+
+/// The native engine of Hoverload (see `hoverload.engine.native`).
+#[pymodule]
+fn hoverload_engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Fmu>()?;
+    m.add_class::<Flight>()?;
+    m.add("ABI_VERSION", 1)?;
+    Ok(())
+}
