@@ -12,6 +12,7 @@ the controller saw (the record's ``e``; identical when a scenario has no measure
 - m_hat convergence: time after an event until ``|m_hat - m| <= 5 % of |delta m|`` for the rest of
   the segment.
 - ripple: peak-to-peak (and std) of the thrust over the last 10 s of a window, divided by its mean.
+- chatter (SPEC 5, v3), the ripple under noise: :func:`chatter`.
 - S3: rms and max of e over 10-60 s (the scenario's ``error_window``).
 - E2 (estimator drift, SPEC 4): m_hat and d_hat at the scenario's ``drift_times`` (the last sample
   at or before each time: the record's last row is at ``duration - step``), and max |m_hat - m|,
@@ -24,6 +25,7 @@ last one outside the band (resolution: one communication step).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -53,6 +55,12 @@ __all__ = [
     "peak_abs",
     "m_hat_convergence_time",
     "ripple",
+    "CHATTER_HALF_WIDTH",
+    "CHATTER_WINDOW",
+    "Chatter",
+    "WindowChatter",
+    "chatter",
+    "worst_chatter",
     "rms_and_max",
     "altitude_error",
     "velocity_error",
@@ -140,6 +148,80 @@ def ripple(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last:
     if mean == 0.0 or not np.isfinite(mean):
         return Ripple(float("nan"), float("nan"), mean)
     return Ripple(float(np.ptp(u)) / mean, float(np.std(u)) / mean, mean)
+
+
+CHATTER_HALF_WIDTH = 0.05
+"""Half-width of the centred moving mean the chatter is measured about [s] (SPEC 5: +-0.05 s, 0.1 s)."""
+CHATTER_WINDOW = 5.0
+"""The chatter is the rms over the last this-many seconds of a segment [s] (SPEC 5)."""
+
+
+@dataclass(frozen=True)
+class Chatter:
+    """The chatter of the thrust over one segment (SPEC 5, v3)."""
+
+    relative: float
+    """rms / mean: the chatter (NaN when no sample qualifies or the mean is not positive-finite)."""
+    rms: float
+    """rms of the thrust about its centred moving mean over the qualifying samples [N]."""
+    mean: float
+    """Mean thrust over the whole segment [N]."""
+    samples: int
+    """How many samples the rms is taken over."""
+
+
+def chatter(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last: float = CHATTER_WINDOW,
+            half_width: float = CHATTER_HALF_WIDTH) -> Chatter:
+    """SPEC 5's chatter of ``thrust`` over the segment ``[start, end)``.
+
+    For each sample i of the segment, its centred moving mean is the mean of the segment's samples j
+    with ``|t_j - t_i| <= half_width`` (i included).  The samples that count are those of the last
+    ``last`` seconds (``t_i >= end - last``) whose window lies inside the segment (``t_i - half_width
+    >= start`` and ``t_i + half_width < end``: the window never reaches a sample of the next segment,
+    the segment being half-open) with at least one sample on each side.  The chatter is the rms of
+    ``thrust_i - mean_i`` over them, divided by the mean thrust over the whole segment (SPEC 5: "the
+    segment's mean thrust").  Times are compared to within 1e-9 s (relative, at least absolute), so a
+    sample exactly 0.05 s away on a 1, 2, 5, 10 or 20 ms grid is in the window.
+
+    The moving means come from a cumulative sum over the samples from ``end - last - half_width`` on
+    (of the thrust less its first value there, so the sums stay small): O(n).
+    """
+    seg = window_mask(time, start, end)
+    t_seg, u_seg = time[seg], thrust[seg]
+    if t_seg.size == 0:
+        return Chatter(float("nan"), float("nan"), float("nan"), 0)
+    mean = float(np.mean(u_seg))
+    tol = 1e-9 * max(1.0, abs(end))
+    k0 = int(np.searchsorted(t_seg, max(start, end - last - half_width) - tol, side="left"))
+    t, u = t_seg[k0:], u_seg[k0:]
+    lo = np.searchsorted(t, t - half_width - tol, side="left")
+    hi = np.searchsorted(t, t + half_width + tol, side="right")
+    idx = np.arange(t.size)
+    ok = ((t >= end - last - tol) & (t - half_width >= start - tol) & (t + half_width < end - tol)
+          & (lo < idx) & (hi > idx + 1))
+    if not ok.any():
+        return Chatter(float("nan"), float("nan"), mean, 0)
+    v = u - u[0]
+    cs = np.concatenate(([0.0], np.cumsum(v)))
+    moving = (cs[hi[ok]] - cs[lo[ok]]) / (hi[ok] - lo[ok])
+    r = v[ok] - moving
+    rms = float(np.sqrt(np.mean(r * r)))
+    relative = rms / mean if mean > 0.0 and np.isfinite(mean) else float("nan")
+    return Chatter(relative, rms, mean, int(np.count_nonzero(ok)))
+
+
+@dataclass(frozen=True)
+class WindowChatter:
+    start: float
+    end: float
+    chatter: Chatter
+
+
+def worst_chatter(windows: list[WindowChatter]) -> WindowChatter | None:
+    """The segment of the largest chatter (SPEC 5: "the worst segment"; NaN counts as the worst)."""
+    if not windows:
+        return None
+    return max(windows, key=lambda w: math.inf if math.isnan(w.chatter.relative) else w.chatter.relative)
 
 
 def rms_and_max(time: np.ndarray, e: np.ndarray, start: float, end: float) -> tuple[float, float]:
@@ -283,6 +365,8 @@ class RunMetrics:
     steps: list[StepMetrics] = field(default_factory=list)
     events: list[EventMetrics] = field(default_factory=list)
     ripple: list[WindowRipple] = field(default_factory=list)
+    chatter: list[WindowChatter] = field(default_factory=list)
+    """SPEC 5's chatter of each analysis window (the scenario's segments)."""
     error_stats: ErrorStats | None = None
     estimator: EstimatorStats | None = None
     saturated_fraction: float = 0.0
@@ -343,6 +427,7 @@ def compute_metrics(record: np.ndarray, scenario: Scenario, duration: float | No
             continue
         w1 = min(w1, flown)
         out.ripple.append(WindowRipple(w0, w1, ripple(t, record["thrust"], w0, w1)))
+        out.chatter.append(WindowChatter(w0, w1, chatter(t, record["thrust"], w0, w1)))
     if scenario.error_window is not None:
         w0, w1 = scenario.error_window
         w1 = min(w1, flown)
