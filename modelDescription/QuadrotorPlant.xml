@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{70ca4c0f-9e60-4052-baf6-22e880ad8272}" description="Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; classical RK4 at a fixed internal step, split exactly at payload events" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{f1322227-5520-4388-95b7-09a54a359beb}" description="Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; Co-Simulation: classical RK4 at a fixed internal step, split exactly at payload events; Model Exchange: the same equations for the importer&apos;s integrator, payload events as time events, the ground as state events" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="2">
+  <ModelExchange modelIdentifier="QuadrotorPlant" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="QuadrotorPlant" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -38,6 +39,12 @@
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="N/s">
+      <BaseUnit kg="1" m="1" s="-3"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle and step events (instantiation, mode changes, resets, state restores)"/>
@@ -71,7 +78,7 @@
       <Real unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="z" valueReference="7" description="Altitude z (earth frame, up positive) at the end of the last step" causality="output" variability="continuous">
-      <Real unit="m"/>
+      <Real unit="m" reinit="true"/>
     </ScalarVariable>
     <ScalarVariable name="vx" valueReference="8" description="Velocity x at the end of the last step" causality="output" variability="continuous">
       <Real unit="m/s"/>
@@ -80,7 +87,7 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="vz" valueReference="10" description="Vertical velocity at the end of the last step" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+      <Real unit="m/s" reinit="true"/>
     </ScalarVariable>
     <ScalarVariable name="az" valueReference="11" description="Vertical acceleration at the end of the last step with the held inputs (0 while resting on the ground)" causality="output" variability="continuous">
       <Real unit="m/s2"/>
@@ -208,25 +215,88 @@
     <ScalarVariable name="internal_step" valueReference="52" description="Longest RK4 sub-step: a communication step is split at payload events and each part into equal sub-steps no longer than this" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-6" max="1" start="0.001"/>
     </ScalarVariable>
+    <ScalarVariable name="thrust_actual" valueReference="53" description="Thrust the rotors produce: the motor lag state (with motor_tau = 0 it is not lagged and equals the clamped command at the last step; as a Model Exchange state it then has derivative 0 and is unused)" causality="local" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="54" description="Derivative of x: vx" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="6"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(y)" valueReference="55" description="Derivative of y: vy" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(z)" valueReference="56" description="Derivative of z: vz (0 while resting on the ground)" causality="local" variability="continuous">
+      <Real unit="m/s" derivative="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(vx)" valueReference="57" description="Derivative of vx: horizontal acceleration x" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="9"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(vy)" valueReference="58" description="Derivative of vy: horizontal acceleration y" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(vz)" valueReference="59" description="Derivative of vz: vertical acceleration (0 while resting on the ground)" causality="local" variability="continuous">
+      <Real unit="m/s2" derivative="11"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(phi)" valueReference="60" description="Derivative of phi: omega_x" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="13"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta)" valueReference="61" description="Derivative of theta: omega_y" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="14"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(psi)" valueReference="62" description="Derivative of psi: omega_z" causality="local" variability="continuous">
+      <Real unit="rad/s" derivative="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(omega_x)" valueReference="63" description="Derivative of omega_x (eq. 2)" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="16"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(omega_y)" valueReference="64" description="Derivative of omega_y (eq. 2)" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="17"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(omega_z)" valueReference="65" description="Derivative of omega_z (eq. 2)" causality="local" variability="continuous">
+      <Real unit="rad/s2" derivative="18"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(thrust_actual)" valueReference="66" description="Derivative of thrust_actual: (clamped command - thrust_actual)/motor_tau (0 when motor_tau = 0)" causality="local" variability="continuous">
+      <Real unit="N/s" derivative="54"/>
+    </ScalarVariable>
+    <ScalarVariable name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
-      <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="6" dependencies="21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
       <Unknown index="7" dependencies="21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
@@ -243,6 +313,20 @@
       <Unknown index="18" dependencies="21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
       <Unknown index="19" dependencies="21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
       <Unknown index="20" dependencies="5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="54" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="55" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="56" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="57" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="58" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="60" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="61" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="62" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="63" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="64" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="65" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="66" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
+      <Unknown index="67" dependencies="1 2 3 4 5 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

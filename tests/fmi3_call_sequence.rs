@@ -106,6 +106,23 @@ const NOT_OFFERED: &[&str] = &[
     "fmi3ActivateModelPartition",
 ];
 
+/// The Model Exchange functions (with fmi3EnterEventMode and fmi3UpdateDiscreteStates): not
+/// offered by the controller and the Probe, offered by the plant to its ME instances.
+const ME_FUNCTIONS: &[&str] = &[
+    "fmi3EnterEventMode",
+    "fmi3UpdateDiscreteStates",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3CompletedIntegratorStep",
+    "fmi3SetTime",
+    "fmi3SetContinuousStates",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetEventIndicators",
+    "fmi3GetContinuousStates",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfContinuousStates",
+];
+
 const GETTERS: &[&str] = &[
     "fmi3GetFloat32",
     "fmi3GetFloat64",
@@ -465,6 +482,22 @@ fn matrix<M: Model>(fmu: &Fmu3, states: &[St]) {
                     assert_eq!(status, OK, "{label}: {log}");
                     assert!(!log.contains("illegal call"), "{label}: {log}");
                 }
+                Expect::NotSupported
+                    if fmu.name == "QuadrotorPlant" && ME_FUNCTIONS.contains(&name) =>
+                {
+                    // The plant offers Model Exchange: a Co-Simulation instance refuses its
+                    // functions by the ME state table (none of its states is Event or
+                    // Continuous-Time Mode) or, in a state both interfaces share, by its
+                    // interface type (tests/me_hardening.rs has the ME matrix).
+                    assert_eq!(status, ERROR, "{label}: {log}");
+                    assert!(
+                        log.contains(&format!("{name}: illegal call in state "))
+                            || log.contains(&format!(
+                                "{name}: this instance was instantiated for Co-Simulation, not Model Exchange"
+                            )),
+                        "{label}: {log}"
+                    );
+                }
                 Expect::NotSupported => {
                     assert_eq!(status, ERROR, "{label}: {log}");
                     assert!(
@@ -571,6 +604,32 @@ fn call_sequence_matrix_probe_with_fatal() {
     matrix::<Probe>(&probe(), &STATES);
 }
 
+/// The plant: fmi3InstantiateScheduledExecution still refuses (Co-Simulation and Model Exchange).
+fn continue_with_se(fmu: &Fmu3, log: &LogBuf, env: *mut c_void, token: &std::ffi::CString) {
+    let se: InstantiateSeFn = fmu.sym("fmi3InstantiateScheduledExecution");
+    // SAFETY: valid strings and callback.
+    let c = unsafe {
+        se(
+            c"x".as_ptr(),
+            token.as_ptr(),
+            ptr::null(),
+            false,
+            true,
+            env,
+            Some(logger),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+        )
+    };
+    assert!(c.is_null());
+    assert!(
+        log.lock().unwrap()[0]
+            .2
+            .starts_with("fmi3InstantiateScheduledExecution: ")
+    );
+}
+
 #[test]
 fn functions_without_an_instance() {
     for fmu in [controller(), plant(), probe()] {
@@ -585,20 +644,26 @@ fn functions_without_an_instance() {
         let me: InstantiateMeFn = fmu.sym("fmi3InstantiateModelExchange");
         let se: InstantiateSeFn = fmu.sym("fmi3InstantiateScheduledExecution");
         let token = std::ffi::CString::new(fmu.guid).unwrap();
-        // SAFETY: valid strings and callback; both return NULL.
+        // SAFETY: valid strings and callback; both return NULL, but the plant's ME instance.
         unsafe {
-            assert!(
-                me(
-                    c"x".as_ptr(),
-                    token.as_ptr(),
-                    ptr::null(),
-                    false,
-                    true,
-                    env,
-                    Some(logger)
-                )
-                .is_null()
+            let c = me(
+                c"x".as_ptr(),
+                token.as_ptr(),
+                ptr::null(),
+                false,
+                true,
+                env,
+                Some(logger),
             );
+            if fmu.name == "QuadrotorPlant" {
+                assert!(!c.is_null(), "the plant offers Model Exchange");
+                let free: FreeFn = fmu.sym("fmi3FreeInstance");
+                free(c);
+                log.lock().unwrap().clear();
+                continue_with_se(&fmu, &log, env, &token);
+                continue;
+            }
+            assert!(c.is_null());
             assert!(
                 se(
                     c"x".as_ptr(),
@@ -624,7 +689,7 @@ fn functions_without_an_instance() {
         );
         assert!(
             msgs[1].starts_with(
-                "fmi3InstantiateScheduledExecution: this FMU implements Co-Simulation only"
+                "fmi3InstantiateScheduledExecution: this FMU does not implement Scheduled Execution"
             ),
             "{msgs:?}"
         );

@@ -470,7 +470,7 @@ fn unknown_and_mistyped_value_references() {
         let n = if f.name == "AltitudeController" {
             cvr::NAMES.len() as u32
         } else {
-            53
+            QuadrotorPlant::variables().len() as u32
         };
         for vr in [n, 999, u32::MAX] {
             let want = format!("unknown value reference {vr} (this model has 0..{n})");
@@ -1000,7 +1000,14 @@ fn instantiate_refusals_with_reasons() {
             );
         }
         let inst = fmu.instantiate_raw(Some("me"), MODEL_EXCHANGE, good, res, |_| {}, true);
-        reason(&inst, "fmi2ModelExchange", "fmuType 0 requested");
+        if f.name == "QuadrotorPlant" {
+            // The plant offers Model Exchange (tests/me_hardening.rs); another type is refused.
+            assert!(!inst.is_null(), "{}", inst.log_dump());
+            let inst = fmu.instantiate_raw(Some("se"), 2, good, res, |_| {}, true);
+            reason(&inst, "fmuType 2", "fmuType 2 requested");
+        } else {
+            reason(&inst, "fmi2ModelExchange", "fmuType 0 requested");
+        }
         let inst = fmu.instantiate_raw(
             Some("alloc"),
             CO_SIMULATION,

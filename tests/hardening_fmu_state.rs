@@ -364,7 +364,8 @@ fn refusals<M: Model>(
         - if name == "AltitudeController" {
             25
         } else {
-            13 * 8
+            // 13 states, then Model Exchange's mass (f64) and resting flag (u8)
+            13 * 8 + 8 + 1
         };
     nan_hidden[hidden_at..hidden_at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
     fix_crc(&mut nan_hidden);

@@ -171,8 +171,14 @@ pub fn entries(
     for b in built {
         let path = b.binary(root, spec.fmi, spec.id);
         let binary = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        platforms::check_binary(&binary, spec.fmi, b.platform, b.builder)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        platforms::check_binary(
+            &binary,
+            spec.fmi,
+            spec.model_exchange,
+            b.platform,
+            b.builder,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))?;
         if b.platform == Platform::Linux64 {
             description = Some(packaged_description(spec, &binary));
         }

@@ -8,7 +8,7 @@ use crate::units;
 use crate::xml::{NONE, Xml};
 use hoverload::core::model::ModelInfo;
 use hoverload::core::variables::{Causality, Kind, Variable};
-use hoverload::core::{Category, Model};
+use hoverload::core::{Category, MeDescription, Model, ModelExchange};
 
 /// Shortest decimal text that reads back as the same f64 (Rust's float formatting guarantees
 /// the round trip); exponent form for very large and very small magnitudes.
@@ -107,7 +107,46 @@ pub fn units_used<M: Model>() -> Vec<&'static str> {
     used
 }
 
-fn scalar_variable<M: Model>(x: &mut Xml, v: &Variable<M>) {
+/// What Model Exchange adds to a variable's type element: `derivative` (the 1-based index, FMI
+/// 2.0, or the value reference, FMI 3.0, of the state a derivative belongs to, from `number`)
+/// and `reinit` on the states an event may re-initialize.
+pub fn me_attributes<M: Model>(
+    me: Option<&MeDescription>,
+    v: &Variable<M>,
+    number: impl Fn(&str) -> String,
+) -> Vec<(&'static str, String)> {
+    let mut a = Vec::new();
+    if let Some(me) = me {
+        if let Some((state, _)) = me.states.iter().find(|(_, d)| *d == v.name) {
+            a.push(("derivative", number(state)));
+        }
+        if me.reinit.contains(&v.name) {
+            a.push(("reinit", s("true")));
+        }
+    }
+    a
+}
+
+/// Every name of `me` is a Real variable of the table (a broken list is a bug of the model).
+pub fn check_me<M: Model>(me: &MeDescription) {
+    let names = me
+        .states
+        .iter()
+        .flat_map(|(x, d)| [x, d])
+        .chain(me.event_indicators)
+        .chain(me.reinit);
+    for name in names {
+        assert!(
+            M::variables()
+                .iter()
+                .any(|v| v.name == *name && matches!(v.kind, Kind::Real { .. })),
+            "{}: Model Exchange names {name}, which is no Real variable of the table",
+            M::INFO.model_identifier
+        );
+    }
+}
+
+fn scalar_variable<M: Model>(x: &mut Xml, v: &Variable<M>, me: Option<&MeDescription>) {
     let mut attrs = vec![
         ("name", s(v.name)),
         ("valueReference", v.vr.to_string()),
@@ -124,7 +163,11 @@ fn scalar_variable<M: Model>(x: &mut Xml, v: &Variable<M>) {
         Kind::Enumeration { .. } => "Enumeration",
         _ => hoverload::fmi2::TYPE_NAMES[v.kind.base_type() as usize],
     };
-    x.empty(element, &kind_attributes(&v.kind, has_start));
+    let mut typed = kind_attributes(&v.kind, has_start);
+    typed.extend(me_attributes(me, v, |state| {
+        index_of::<M>(state).to_string()
+    }));
+    x.empty(element, &typed);
     x.close("ScalarVariable");
 }
 
@@ -192,21 +235,47 @@ fn index_of<M: Model>(name: &str) -> usize {
 /// on an input set after the step: `<Outputs>` lists `dependencies=""` (no direct feedthrough, no
 /// algebraic loop for a master), while `<InitialUnknowns>` lists the inputs each output is computed
 /// from during initialization (`depends_on`) and every parameter.
-fn unknowns<M: Model>(x: &mut Xml, element: &str, with_dependencies: bool) {
-    let outputs: Vec<&Variable<M>> = M::variables()
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .collect();
+///
+/// With Model Exchange (`me`), the outputs follow the states and, for `az` and `d`, the inputs
+/// directly, so `<Outputs>` and `<Derivatives>` give no `dependencies` (the unknown may depend
+/// on every known), and `<InitialUnknowns>` also lists the states that are not outputs and
+/// the state derivatives (computed from the inputs and parameters).
+fn unknowns<M: Model>(
+    x: &mut Xml,
+    element: &str,
+    with_dependencies: bool,
+    me: Option<&MeDescription>,
+) {
+    let listed = |v: &Variable<M>| {
+        v.causality == Causality::Output
+            || (with_dependencies
+                && me.is_some_and(|me| me.states.iter().any(|(s, d)| *s == v.name || *d == v.name)))
+    };
+    let outputs: Vec<&Variable<M>> = M::variables().iter().filter(|v| listed(v)).collect();
     if outputs.is_empty() {
         return; // never an empty element
     }
     x.open(element, NONE);
     for v in outputs {
+        if me.is_some() && !with_dependencies {
+            x.empty("Unknown", &[("index", (v.vr as usize + 1).to_string())]);
+            continue;
+        }
+        // A Model Exchange state or derivative that is no output follows every input.
+        let inputs: Vec<&str> = if v.causality == Causality::Output {
+            v.depends_on.to_vec()
+        } else {
+            M::variables()
+                .iter()
+                .filter(|w| w.causality == Causality::Input)
+                .map(|w| w.name)
+                .collect()
+        };
         let mut deps: Vec<usize> = if with_dependencies {
             // In initialization mode the knowns are the inputs and the variables with
             // initial="exact" (every parameter here): an output follows its inputs and may
             // follow any parameter.
-            v.depends_on
+            inputs
                 .iter()
                 .map(|d| index_of::<M>(d))
                 .chain(
@@ -278,8 +347,19 @@ pub fn checked_info<M: Model>() -> &'static ModelInfo {
     &M::INFO
 }
 
-/// The complete FMI 2.0 `modelDescription.xml` of model `M`.
+/// The complete FMI 2.0 `modelDescription.xml` of model `M` (Co-Simulation).
 pub fn model_description<M: Model>() -> String {
+    model_description_with::<M>(None)
+}
+
+/// The complete FMI 2.0 `modelDescription.xml` of model `M` offered as Model Exchange beside
+/// Co-Simulation.
+pub fn model_description_me<M: ModelExchange>() -> String {
+    check_me::<M>(&M::ME);
+    model_description_with::<M>(Some(&M::ME))
+}
+
+fn model_description_with<M: Model>(me: Option<&MeDescription>) -> String {
     let info = checked_info::<M>();
     let mut x = Xml::new();
     x.open(
@@ -293,9 +373,21 @@ pub fn model_description<M: Model>() -> String {
             ("version", s(info.version)),
             ("generationTool", generation_tool()),
             ("variableNamingConvention", s("flat")),
-            ("numberOfEventIndicators", s("0")),
+            (
+                "numberOfEventIndicators",
+                me.map_or(0, |me| me.event_indicators.len()).to_string(),
+            ),
         ],
     );
+    if me.is_some() {
+        x.empty(
+            "ModelExchange",
+            &[("modelIdentifier", s(info.model_identifier))]
+                .into_iter()
+                .chain(hoverload::core::capabilities::fmi2_model_exchange())
+                .collect::<Vec<_>>(),
+        );
+    }
     x.empty(
         "CoSimulation",
         // The flags are the layer's own (hoverload::core::capabilities), stated once.
@@ -310,12 +402,19 @@ pub fn model_description<M: Model>() -> String {
     default_experiment(&mut x, info);
     x.open("ModelVariables", NONE);
     for v in M::variables() {
-        scalar_variable(&mut x, v);
+        scalar_variable(&mut x, v, me);
     }
     x.close("ModelVariables");
     x.open("ModelStructure", NONE);
-    unknowns::<M>(&mut x, "Outputs", false);
-    unknowns::<M>(&mut x, "InitialUnknowns", true);
+    unknowns::<M>(&mut x, "Outputs", false, me);
+    if let Some(me) = me {
+        x.open("Derivatives", NONE);
+        for (_, d) in me.states {
+            x.empty("Unknown", &[("index", index_of::<M>(d).to_string())]);
+        }
+        x.close("Derivatives");
+    }
+    unknowns::<M>(&mut x, "InitialUnknowns", true, me);
     x.close("ModelStructure");
     x.close("fmiModelDescription");
     x.finish()

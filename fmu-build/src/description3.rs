@@ -16,13 +16,13 @@
 //! * The `<CoSimulation>` capability flags say exactly what the layer does ([`capabilities`]).
 
 use crate::description::{
-    checked_info, default_experiment, generation_tool, kind_attributes, log_categories,
-    type_definitions, unit_definitions, units_used,
+    check_me, checked_info, default_experiment, generation_tool, kind_attributes, log_categories,
+    me_attributes, type_definitions, unit_definitions, units_used,
 };
 use crate::fmus::Fmi;
 use crate::xml::{NONE, Xml};
-use hoverload::core::Model;
 use hoverload::core::variables::{Causality, Kind, Variable};
+use hoverload::core::{MeDescription, Model, ModelExchange};
 
 /// The `<CoSimulation>` attributes come from the layer's own flags,
 /// [`hoverload::core::capabilities::FMI3`] (stated once, also quoted by the layer's refusals),
@@ -42,7 +42,16 @@ pub fn capabilities() -> Vec<(&'static str, String)> {
 /// last row.
 pub use hoverload::core::time_value_reference;
 
-fn variable<M: Model>(x: &mut Xml, v: &Variable<M>) {
+/// The value reference of table variable `name`.
+fn vr_of<M: Model>(name: &str) -> u32 {
+    M::variables()
+        .iter()
+        .find(|w| w.name == name)
+        .expect("checked by check_me / check_table")
+        .vr
+}
+
+fn variable<M: Model>(x: &mut Xml, v: &Variable<M>, me: Option<&MeDescription>) {
     let mut a: Vec<(&str, String)> = vec![
         ("name", v.name.into()),
         ("valueReference", v.vr.to_string()),
@@ -56,6 +65,7 @@ fn variable<M: Model>(x: &mut Xml, v: &Variable<M>) {
         Causality::Output | Causality::Local => a.push(("initial", "calculated".into())),
     }
     let mut typed = kind_attributes(&v.kind, has_start);
+    typed.extend(me_attributes(me, v, |state| vr_of::<M>(state).to_string()));
     let element = match &v.kind {
         Kind::Real { .. } => "Float64",
         Kind::Integer { .. } => "Int32",
@@ -80,25 +90,50 @@ fn variable<M: Model>(x: &mut Xml, v: &Variable<M>) {
     x.empty(element, &a);
 }
 
-/// `<Output>` and `<InitialUnknown>` of every output (see the module comment).
-fn model_structure<M: Model>(x: &mut Xml) {
+/// `<Output>` and `<InitialUnknown>` of every output (see the module comment); with Model
+/// Exchange (`me`) the outputs give no `dependencies` (they follow the states and, for `az` and
+/// `d`, the inputs directly), and `<ContinuousStateDerivative>`, the states and derivatives
+/// among the `<InitialUnknown>`s and the `<EventIndicator>`s are added.
+fn model_structure<M: Model>(x: &mut Xml, me: Option<&MeDescription>) {
     let table = M::variables();
     let outputs: Vec<&Variable<M>> = table
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .collect();
     for v in &outputs {
-        x.empty(
-            "Output",
-            &[
-                ("valueReference", v.vr.to_string()),
-                ("dependencies", "".into()),
-            ],
-        );
+        let mut a = vec![("valueReference", v.vr.to_string())];
+        if me.is_none() {
+            a.push(("dependencies", "".into()));
+        }
+        x.empty("Output", &a);
     }
-    for v in &outputs {
-        let mut deps: Vec<u32> = v
-            .depends_on
+    if let Some(me) = me {
+        for (_, d) in me.states {
+            x.empty(
+                "ContinuousStateDerivative",
+                &[("valueReference", vr_of::<M>(d).to_string())],
+            );
+        }
+    }
+    let initial: Vec<&Variable<M>> = table
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Output
+                || me.is_some_and(|me| me.states.iter().any(|(s, d)| *s == v.name || *d == v.name))
+        })
+        .collect();
+    for v in &initial {
+        // A Model Exchange state or derivative that is no output follows every input.
+        let inputs: Vec<&str> = if v.causality == Causality::Output {
+            v.depends_on.to_vec()
+        } else {
+            table
+                .iter()
+                .filter(|w| w.causality == Causality::Input)
+                .map(|w| w.name)
+                .collect()
+        };
+        let mut deps: Vec<u32> = inputs
             .iter()
             .map(|d| {
                 table
@@ -124,10 +159,29 @@ fn model_structure<M: Model>(x: &mut Xml) {
             ],
         );
     }
+    if let Some(me) = me {
+        for z in me.event_indicators {
+            x.empty(
+                "EventIndicator",
+                &[("valueReference", vr_of::<M>(z).to_string())],
+            );
+        }
+    }
 }
 
-/// The complete FMI 3.0 `modelDescription.xml` of model `M`.
+/// The complete FMI 3.0 `modelDescription.xml` of model `M` (Co-Simulation).
 pub fn model_description<M: Model>() -> String {
+    model_description_with::<M>(None)
+}
+
+/// The complete FMI 3.0 `modelDescription.xml` of model `M` offered as Model Exchange beside
+/// Co-Simulation.
+pub fn model_description_me<M: ModelExchange>() -> String {
+    check_me::<M>(&M::ME);
+    model_description_with::<M>(Some(&M::ME))
+}
+
+fn model_description_with<M: Model>(me: Option<&MeDescription>) -> String {
     let info = checked_info::<M>();
     let mut x = Xml::new();
     x.open(
@@ -143,6 +197,11 @@ pub fn model_description<M: Model>() -> String {
             ("variableNamingConvention", "flat".into()),
         ],
     );
+    if me.is_some() {
+        let mut a = vec![("modelIdentifier", info.model_identifier.to_owned())];
+        a.extend(hoverload::core::capabilities::fmi3_model_exchange());
+        x.empty("ModelExchange", &a);
+    }
     let mut cs = vec![("modelIdentifier", info.model_identifier.to_owned())];
     cs.extend(capabilities());
     x.empty("CoSimulation", &cs);
@@ -171,11 +230,11 @@ pub fn model_description<M: Model>() -> String {
         ],
     );
     for v in M::variables() {
-        variable(&mut x, v);
+        variable(&mut x, v, me);
     }
     x.close("ModelVariables");
     x.open("ModelStructure", NONE);
-    model_structure::<M>(&mut x);
+    model_structure::<M>(&mut x, me);
     x.close("ModelStructure");
     x.close("fmiModelDescription");
     x.finish()

@@ -45,10 +45,13 @@ pub struct FmuSpec {
     pub index_html: fn() -> String,
     /// The README's generated variable table.
     pub markdown_table: fn() -> String,
+    /// Model Exchange is offered beside Co-Simulation (`export_fmi2!(M, ModelExchange)`).
+    pub model_exchange: bool,
 }
 
 /// The row of model `$model` as an FMU of version `$fmi`, built by cargo package `$package`,
 /// with its prose page `fmu-build/docs/$doc`.
+/// With `ModelExchange` the model is offered as Model Exchange too.
 macro_rules! spec {
     ($model:ty, $fmi:expr, $package:literal, $doc:literal) => {
         FmuSpec {
@@ -63,6 +66,17 @@ macro_rules! spec {
                 docs::index_html::<$model>($fmi, include_str!(concat!("../docs/", $doc)))
             },
             markdown_table: docs::markdown_table::<$model>,
+            model_exchange: false,
+        }
+    };
+    ($model:ty, $fmi:expr, $package:literal, $doc:literal, ModelExchange) => {
+        FmuSpec {
+            model_description: match $fmi {
+                Fmi::V2 => description::model_description_me::<$model>,
+                Fmi::V3 => description3::model_description_me::<$model>,
+            },
+            model_exchange: true,
+            ..spec!($model, $fmi, $package, $doc)
         }
     };
 }
@@ -81,7 +95,8 @@ pub fn of(fmi: Fmi) -> Vec<FmuSpec> {
                 QuadrotorPlant,
                 Fmi::V2,
                 "quadrotor-plant-fmu",
-                "QuadrotorPlant.html"
+                "QuadrotorPlant.html",
+                ModelExchange
             ),
         ],
         Fmi::V3 => vec![
@@ -95,7 +110,8 @@ pub fn of(fmi: Fmi) -> Vec<FmuSpec> {
                 QuadrotorPlant,
                 Fmi::V3,
                 "quadrotor-plant-fmu3",
-                "QuadrotorPlant.html"
+                "QuadrotorPlant.html",
+                ModelExchange
             ),
         ],
     }

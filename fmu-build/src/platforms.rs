@@ -523,10 +523,11 @@ pub fn check_no_c_math(binary: &[u8]) -> Result<(), String> {
 pub fn check_binary(
     binary: &[u8],
     fmi: Fmi,
+    model_exchange: bool,
     platform: Platform,
     builder: Linux64Builder,
 ) -> Result<(), String> {
-    crate::symbols::check_exports(binary, fmi)?;
+    crate::symbols::check_exports(binary, fmi, model_exchange)?;
     check_no_c_math(binary)?;
     match (platform, builder) {
         (Platform::Win64, _) => check_win64_imports(binary),

@@ -38,7 +38,8 @@ pub fn write(root: &Path) -> Result<PathBuf, String> {
         "Probe",
     );
     let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    symbols::check_exports(&binary, Fmi::V2).map_err(|e| format!("{}: {e}", so.display()))?;
+    symbols::check_exports(&binary, Fmi::V2, false)
+        .map_err(|e| format!("{}: {e}", so.display()))?;
     let bytes = package::archive(vec![
         Entry {
             path: "modelDescription.xml".into(),

@@ -6,17 +6,24 @@ use object::{Object, ObjectSymbol};
 
 /// The 34 functions of the FMI 2.0 common and Co-Simulation API: the layer's own list, the
 /// one that generates the exports.
-pub use hoverload::fmi2::FUNCTION_NAMES as FMI2_CS_FUNCTIONS;
+pub use hoverload::fmi2::CS_FUNCTION_NAMES as FMI2_CS_FUNCTIONS;
+
+/// The 44 functions of an FMI 2.0 binary with Model Exchange beside Co-Simulation (the 34 and
+/// the 10 of Model Exchange).
+pub use hoverload::fmi2::FUNCTION_NAMES as FMI2_ME_CS_FUNCTIONS;
 
 /// The 75 functions `fmi3Functions.h` (FMI 3.0.2) declares: the layer's own list, the one
 /// that generates the exports (checked against a transcription of the header below).
 pub use hoverload::fmi3::FUNCTION_NAMES as FMI3_FUNCTIONS;
 
-/// The functions a binary of FMI version `fmi` must export.
-pub fn functions(fmi: Fmi) -> &'static [&'static str] {
-    match fmi {
-        Fmi::V2 => FMI2_CS_FUNCTIONS,
-        Fmi::V3 => FMI3_FUNCTIONS,
+/// The functions a binary of FMI version `fmi` must export; `model_exchange`: the FMU offers
+/// Model Exchange too (FMI 2.0 then exports its 10 functions; an FMI 3.0 binary exports the
+/// whole header either way).
+pub fn functions(fmi: Fmi, model_exchange: bool) -> &'static [&'static str] {
+    match (fmi, model_exchange) {
+        (Fmi::V2, false) => FMI2_CS_FUNCTIONS,
+        (Fmi::V2, true) => FMI2_ME_CS_FUNCTIONS,
+        (Fmi::V3, _) => FMI3_FUNCTIONS,
     }
 }
 
@@ -41,9 +48,10 @@ pub fn exported(binary: &[u8]) -> Result<Vec<String>, String> {
     Ok(names)
 }
 
-/// `Ok` when `binary` exports exactly the functions of FMI version `fmi`.
-pub fn check_exports(binary: &[u8], fmi: Fmi) -> Result<(), String> {
-    let wanted = functions(fmi);
+/// `Ok` when `binary` exports exactly the functions of FMI version `fmi` (with Model Exchange
+/// when `model_exchange`).
+pub fn check_exports(binary: &[u8], fmi: Fmi, model_exchange: bool) -> Result<(), String> {
+    let wanted = functions(fmi, model_exchange);
     let names = exported(binary)?;
     let missing: Vec<&str> = wanted
         .iter()
@@ -58,8 +66,13 @@ pub fn check_exports(binary: &[u8], fmi: Fmi) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "exports differ from the {} API: missing {missing:?}, extra {extra:?}",
-            fmi.name()
+            "exports differ from the {} API{}: missing {missing:?}, extra {extra:?}",
+            fmi.name(),
+            if model_exchange {
+                " with Model Exchange"
+            } else {
+                ""
+            }
         ))
     }
 }
@@ -152,5 +165,28 @@ mod tests {
     #[test]
     fn the_layers_fmi3_list_is_the_header() {
         assert_eq!(super::FMI3_FUNCTIONS, &HEADER[..]);
+    }
+
+    /// An independent transcription of the Model Exchange part of `fmi2Functions.h` (FMI 2.0.5).
+    const FMI2_ME: [&str; 10] = [
+        "fmi2EnterEventMode",
+        "fmi2NewDiscreteStates",
+        "fmi2EnterContinuousTimeMode",
+        "fmi2CompletedIntegratorStep",
+        "fmi2SetTime",
+        "fmi2SetContinuousStates",
+        "fmi2GetDerivatives",
+        "fmi2GetEventIndicators",
+        "fmi2GetContinuousStates",
+        "fmi2GetNominalsOfContinuousStates",
+    ];
+
+    #[test]
+    fn the_fmi2_lists_are_the_header() {
+        assert_eq!(super::FMI2_CS_FUNCTIONS.len(), 34);
+        let mut me: Vec<&str> = super::FMI2_ME_CS_FUNCTIONS.to_vec();
+        me.retain(|f| !super::FMI2_CS_FUNCTIONS.contains(f));
+        assert_eq!(me, FMI2_ME);
+        assert_eq!(super::functions(super::Fmi::V2, true).len(), 44);
     }
 }

@@ -22,6 +22,8 @@ pub const UNITS: &[(&str, Exponents)] = &[
     ("kg.m2", Some([1, 2, 0, 0])),
     ("rad", Some([0, 0, 0, 1])),
     ("rad/s", Some([0, 0, -1, 1])),
+    ("rad/s2", Some([0, 0, -2, 1])),
+    ("N/s", Some([1, 1, -3, 0])),
     ("m0.5/s1.5", None),
 ];
 

@@ -61,10 +61,11 @@ fn packaged_fmus_are_reproducible_and_export_only_fmi() {
             .collect();
         for b in &binaries {
             assert!(b.executable, "{} is not executable", b.path);
-            symbols::check_exports(&b.data, f.fmi).unwrap_or_else(|e| panic!("{}: {e}", b.path));
+            symbols::check_exports(&b.data, f.fmi, f.model_exchange)
+                .unwrap_or_else(|e| panic!("{}: {e}", b.path));
             assert_eq!(
                 symbols::exported(&b.data).unwrap().len(),
-                symbols::functions(f.fmi).len(),
+                symbols::functions(f.fmi, f.model_exchange).len(),
                 "{}",
                 b.path
             );
@@ -103,7 +104,7 @@ fn export_check_rejects_a_binary_with_extra_symbols() {
     // The test binary itself exports none of the FMI functions: the check must say so.
     let me = std::fs::read(std::env::current_exe().unwrap()).unwrap();
     for fmi in Fmi::ALL {
-        let err = symbols::check_exports(&me, fmi).unwrap_err();
+        let err = symbols::check_exports(&me, fmi, false).unwrap_err();
         assert!(err.contains("missing") && err.contains(fmi.name()), "{err}");
     }
 }

@@ -49,10 +49,10 @@ fn linux64_binaries_load_on_glibc_2_17_and_export_only_fmi() {
             f.id,
             zig_out.display()
         );
-        symbols::check_exports(&binary, f.fmi).unwrap();
+        symbols::check_exports(&binary, f.fmi, f.model_exchange).unwrap();
         assert_eq!(
             symbols::exported(&binary).unwrap().len(),
-            symbols::functions(f.fmi).len()
+            symbols::functions(f.fmi, f.model_exchange).len()
         );
         let needs = platforms::elf_version_requirements(&binary).unwrap();
         assert!(!needs.is_empty(), "{}: no .gnu.version_r at all?", f.id);
@@ -132,10 +132,10 @@ fn win64_dlls_import_only_system_dlls_and_export_only_fmi() {
             f.id,
             built.display()
         );
-        symbols::check_exports(&binary, f.fmi).unwrap();
+        symbols::check_exports(&binary, f.fmi, f.model_exchange).unwrap();
         assert_eq!(
             symbols::exported(&binary).unwrap().len(),
-            symbols::functions(f.fmi).len()
+            symbols::functions(f.fmi, f.model_exchange).len()
         );
         let imports = platforms::pe_imports(&binary).unwrap();
         for (dll, functions) in &imports {

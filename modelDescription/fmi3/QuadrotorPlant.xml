@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="QuadrotorPlant" instantiationToken="{70ca4c0f-9e60-4052-baf6-22e880ad8272}" description="Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; classical RK4 at a fixed internal step, split exactly at payload events" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="QuadrotorPlant" instantiationToken="{f1322227-5520-4388-95b7-09a54a359beb}" description="Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; Co-Simulation: classical RK4 at a fixed internal step, split exactly at payload events; Model Exchange: the same equations for the importer&apos;s integrator, payload events as time events, the ground as state events" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat">
+  <ModelExchange modelIdentifier="QuadrotorPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="QuadrotorPlant" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -38,6 +39,12 @@
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="N/s">
+      <BaseUnit kg="1" m="1" s="-3"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle and step events (instantiation, mode changes, resets, state restores)"/>
@@ -49,7 +56,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="53" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="69" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="thrust" valueReference="0" description="Commanded total thrust of the four rotors, along the body z axis (limited to [0, thrust_max]; held over the step)" causality="input" variability="continuous" initial="exact" unit="N" start="0"/>
     <Float64 name="tau_x" valueReference="1" description="Body torque about the x (roll) axis, held over the step" causality="input" variability="continuous" initial="exact" unit="N.m" start="0"/>
     <Float64 name="tau_y" valueReference="2" description="Body torque about the y (pitch) axis, held over the step" causality="input" variability="continuous" initial="exact" unit="N.m" start="0"/>
@@ -57,10 +64,10 @@
     <Float64 name="d_ext" valueReference="4" description="Extra vertical force added to d(t), for masters that inject their own disturbance; held over the step" causality="input" variability="continuous" initial="exact" unit="N" start="0"/>
     <Float64 name="x" valueReference="5" description="Position x (earth frame) at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="y" valueReference="6" description="Position y (earth frame) at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="z" valueReference="7" description="Altitude z (earth frame, up positive) at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="z" valueReference="7" description="Altitude z (earth frame, up positive) at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m" reinit="true"/>
     <Float64 name="vx" valueReference="8" description="Velocity x at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
     <Float64 name="vy" valueReference="9" description="Velocity y at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="vz" valueReference="10" description="Vertical velocity at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="vz" valueReference="10" description="Vertical velocity at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="m/s" reinit="true"/>
     <Float64 name="az" valueReference="11" description="Vertical acceleration at the end of the last step with the held inputs (0 while resting on the ground)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
     <Float64 name="phi" valueReference="12" description="Roll angle at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="rad"/>
     <Float64 name="theta" valueReference="13" description="Pitch angle at the end of the last step" causality="output" variability="continuous" initial="calculated" unit="rad"/>
@@ -103,23 +110,52 @@
     <Float64 name="motor_tau" valueReference="50" description="Time constant of the first-order motor lag between the commanded and the actual thrust (0: no lag)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0" start="0"/>
     <Boolean name="ground" valueReference="51" description="True: the vehicle rests on z = 0 while the thrust cannot lift it and never falls through the ground" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Float64 name="internal_step" valueReference="52" description="Longest RK4 sub-step: a communication step is split at payload events and each part into equal sub-steps no longer than this" causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" max="1" start="0.001"/>
+    <Float64 name="thrust_actual" valueReference="53" description="Thrust the rotors produce: the motor lag state (with motor_tau = 0 it is not lagged and equals the clamped command at the last step; as a Model Exchange state it then has derivative 0 and is unused)" causality="local" variability="continuous" initial="calculated" unit="N"/>
+    <Float64 name="der(x)" valueReference="54" description="Derivative of x: vx" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="5"/>
+    <Float64 name="der(y)" valueReference="55" description="Derivative of y: vy" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="6"/>
+    <Float64 name="der(z)" valueReference="56" description="Derivative of z: vz (0 while resting on the ground)" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="7"/>
+    <Float64 name="der(vx)" valueReference="57" description="Derivative of vx: horizontal acceleration x" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="8"/>
+    <Float64 name="der(vy)" valueReference="58" description="Derivative of vy: horizontal acceleration y" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="9"/>
+    <Float64 name="der(vz)" valueReference="59" description="Derivative of vz: vertical acceleration (0 while resting on the ground)" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="10"/>
+    <Float64 name="der(phi)" valueReference="60" description="Derivative of phi: omega_x" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="12"/>
+    <Float64 name="der(theta)" valueReference="61" description="Derivative of theta: omega_y" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="13"/>
+    <Float64 name="der(psi)" valueReference="62" description="Derivative of psi: omega_z" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="14"/>
+    <Float64 name="der(omega_x)" valueReference="63" description="Derivative of omega_x (eq. 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="15"/>
+    <Float64 name="der(omega_y)" valueReference="64" description="Derivative of omega_y (eq. 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="16"/>
+    <Float64 name="der(omega_z)" valueReference="65" description="Derivative of omega_z (eq. 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="17"/>
+    <Float64 name="der(thrust_actual)" valueReference="66" description="Derivative of thrust_actual: (clamped command - thrust_actual)/motor_tau (0 when motor_tau = 0)" causality="local" variability="continuous" initial="calculated" unit="N/s" derivative="53"/>
+    <Float64 name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0" causality="local" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous" initial="calculated" unit="m/s2"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="5" dependencies=""/>
-    <Output valueReference="6" dependencies=""/>
-    <Output valueReference="7" dependencies=""/>
-    <Output valueReference="8" dependencies=""/>
-    <Output valueReference="9" dependencies=""/>
-    <Output valueReference="10" dependencies=""/>
-    <Output valueReference="11" dependencies=""/>
-    <Output valueReference="12" dependencies=""/>
-    <Output valueReference="13" dependencies=""/>
-    <Output valueReference="14" dependencies=""/>
-    <Output valueReference="15" dependencies=""/>
-    <Output valueReference="16" dependencies=""/>
-    <Output valueReference="17" dependencies=""/>
-    <Output valueReference="18" dependencies=""/>
-    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="5"/>
+    <Output valueReference="6"/>
+    <Output valueReference="7"/>
+    <Output valueReference="8"/>
+    <Output valueReference="9"/>
+    <Output valueReference="10"/>
+    <Output valueReference="11"/>
+    <Output valueReference="12"/>
+    <Output valueReference="13"/>
+    <Output valueReference="14"/>
+    <Output valueReference="15"/>
+    <Output valueReference="16"/>
+    <Output valueReference="17"/>
+    <Output valueReference="18"/>
+    <Output valueReference="19"/>
+    <ContinuousStateDerivative valueReference="54"/>
+    <ContinuousStateDerivative valueReference="55"/>
+    <ContinuousStateDerivative valueReference="56"/>
+    <ContinuousStateDerivative valueReference="57"/>
+    <ContinuousStateDerivative valueReference="58"/>
+    <ContinuousStateDerivative valueReference="59"/>
+    <ContinuousStateDerivative valueReference="60"/>
+    <ContinuousStateDerivative valueReference="61"/>
+    <ContinuousStateDerivative valueReference="62"/>
+    <ContinuousStateDerivative valueReference="63"/>
+    <ContinuousStateDerivative valueReference="64"/>
+    <ContinuousStateDerivative valueReference="65"/>
+    <ContinuousStateDerivative valueReference="66"/>
     <InitialUnknown valueReference="5" dependencies="20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
     <InitialUnknown valueReference="6" dependencies="20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
     <InitialUnknown valueReference="7" dependencies="20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
@@ -135,5 +171,21 @@
     <InitialUnknown valueReference="17" dependencies="20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
     <InitialUnknown valueReference="18" dependencies="20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
     <InitialUnknown valueReference="19" dependencies="4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="53" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="54" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="55" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="56" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="57" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="58" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="59" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="60" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="61" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="62" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="63" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="64" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="65" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <InitialUnknown valueReference="66" dependencies="0 1 2 3 4 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52"/>
+    <EventIndicator valueReference="67"/>
+    <EventIndicator valueReference="68"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -177,3 +177,46 @@ impl Fmi3Capabilities {
         ]
     }
 }
+
+/// The `<ModelExchange>` element of FMI 2.0 (for a model offered as Model Exchange too): the
+/// importer need not call `fmi2CompletedIntegratorStep` (no step events), FMU states as in
+/// Co-Simulation, no directional derivatives.
+pub fn fmi2_model_exchange() -> Vec<(&'static str, String)> {
+    vec![
+        ("needsExecutionTool", FMI2.needs_execution_tool.to_string()),
+        ("completedIntegratorStepNotNeeded", "true".into()),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            FMI2.can_be_instantiated_only_once_per_process.to_string(),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            FMI2.can_not_use_memory_management_functions.to_string(),
+        ),
+        (
+            "canGetAndSetFMUstate",
+            FMI2.can_get_and_set_fmu_state.to_string(),
+        ),
+        (
+            "canSerializeFMUstate",
+            FMI2.can_serialize_fmu_state.to_string(),
+        ),
+        (
+            "providesDirectionalDerivative",
+            FMI2.provides_directional_derivative.to_string(),
+        ),
+    ]
+}
+
+/// The `<ModelExchange>` element of FMI 3.0: the flags of [`FMI3`] both interfaces share
+/// (fmi3InterfaceType), then `needsCompletedIntegratorStep` (false: no step events) and
+/// `providesEvaluateDiscreteStates` (false).
+pub fn fmi3_model_exchange() -> Vec<(&'static str, String)> {
+    let mut a: Vec<(&'static str, String)> = FMI3.attributes().into_iter().take(7).collect();
+    a.push(("needsCompletedIntegratorStep", "false".into()));
+    a.push((
+        "providesEvaluateDiscreteStates",
+        FMI3.provides_evaluate_discrete_states.to_string(),
+    ));
+    a
+}

@@ -7,6 +7,7 @@
 
 use crate::core::logging::LogFilter;
 use crate::core::model::{Model, StepContext, StepOutcome};
+use crate::core::model_exchange::{EventUpdate, ModelExchange};
 use crate::core::snapshot::{self, LayerPhase, Snapshot};
 use crate::core::variables::{Causality, Kind, TypeSel, Variable};
 use crate::core::{Category, LogSink, Status};
@@ -67,6 +68,9 @@ pub struct Core<M: Model> {
     /// A layer's independent variable (FMI 3.0 `time`): its name and type name; its value
     /// reference is the first after the table's rows.
     independent: Option<(&'static str, &'static str)>,
+    /// A Model Exchange instance: how the model recomputes its outputs from its states and the
+    /// time ([`crate::core::ModelExchange::refresh`]); `None` for Co-Simulation.
+    me_refresh: Option<fn(&mut M, f64)>,
 }
 
 /// Write a message into the reusable buffer and hand it to the sink, if the filter lets it pass.
@@ -104,7 +108,23 @@ impl<M: Model> Core<M> {
             terminate_requested: false,
             message: String::new(),
             independent: None,
+            me_refresh: None,
         }
+    }
+
+    /// A new Model Exchange instance (see [`Core::new`]).
+    pub fn new_model_exchange(name: String, sink: Box<dyn LogSink>, logging_on: bool) -> Self
+    where
+        M: ModelExchange,
+    {
+        let mut core = Core::new(name, sink, logging_on);
+        core.me_refresh = Some(|m: &mut M, t| m.refresh(t));
+        core
+    }
+
+    /// Was this instance instantiated for Model Exchange?
+    pub fn is_model_exchange(&self) -> bool {
+        self.me_refresh.is_some()
     }
 
     pub fn name(&self) -> &str {
@@ -303,13 +323,27 @@ impl<M: Model> Core<M> {
         }
     }
 
-    /// In initialization mode outputs follow the inputs and parameters set so far.
+    /// In initialization mode outputs follow the inputs and parameters set so far; in Model
+    /// Exchange they also follow the time, the states and the inputs after initialization.
     #[inline(always)]
     fn refresh_outputs(&mut self, init_mode: bool) -> Status {
-        if init_mode && self.outputs_stale {
-            self.recompute_initial_outputs()
+        if self.outputs_stale && (init_mode || self.me_refresh.is_some()) {
+            self.recompute_outputs(init_mode)
         } else {
             Status::Ok
+        }
+    }
+
+    /// The recomputation of [`Core::refresh_outputs`] (out of line).
+    #[inline(never)]
+    fn recompute_outputs(&mut self, init_mode: bool) -> Status {
+        match self.me_refresh {
+            Some(refresh) if !init_mode => {
+                refresh(&mut self.model, self.time);
+                self.outputs_stale = false;
+                Status::Ok
+            }
+            _ => self.recompute_initial_outputs(),
         }
     }
 
@@ -552,6 +586,7 @@ impl<M: Model> Core<M> {
             phase,
             outputs_stale: self.outputs_stale,
             terminate_requested: self.terminate_requested,
+            model_exchange: self.is_model_exchange(),
             time: self.time,
             last_successful_time: self.last_successful_time,
             start_time: self.start_time,
@@ -576,9 +611,116 @@ impl<M: Model> Core<M> {
         self.model.clone_from(&snap.model);
     }
 
+    /// Refuse a snapshot taken from an instance of the other interface type.
+    pub fn check_interface<P: LayerPhase>(&self, snap: &Snapshot<M, P>) -> CoreResult<()> {
+        let (mine, theirs) = (self.is_model_exchange(), snap.model_exchange);
+        if mine == theirs {
+            Ok(())
+        } else {
+            let name = |me: bool| {
+                if me {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                }
+            };
+            Err(Refusal::error(format_args!(
+                "the FMU state was taken from a {} instance; this one is {}",
+                name(theirs),
+                name(mine)
+            )))
+        }
+    }
+
     /// Decode serialized bytes of this model and layer; nothing is applied here.
     pub fn decode<P: LayerPhase>(&self, data: &[u8]) -> CoreResult<Snapshot<M, P>> {
         snapshot::decode::<M, P>(data).map_err(|why| Refusal::error(format_args!("refused: {why}")))
+    }
+}
+
+// ----- Model Exchange ------------------------------------------------------------------------
+
+impl<M: ModelExchange> Core<M> {
+    /// The model and its outputs brought up to date (initialization mode: from the
+    /// parameters and inputs set so far) before an ME evaluation.
+    fn up_to_date(&mut self, init_mode: bool) -> Status {
+        if init_mode {
+            self.outputs_stale = true;
+        }
+        self.refresh_outputs(init_mode)
+    }
+
+    /// `SetTime`: the independent variable the importer's integrator is at.
+    pub fn set_time(&mut self, time: f64) -> CoreResult {
+        if !time.is_finite() {
+            return Err(Refusal::error(format_args!("time {time} is not finite")));
+        }
+        self.time = time;
+        self.last_successful_time = time;
+        self.outputs_stale = true;
+        Ok(Status::Ok)
+    }
+
+    /// `SetContinuousStates`: every value finite (else a Discard, nothing set: the
+    /// integrator can retry with a smaller step).
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> CoreResult {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let (name, value) = (M::ME.states[i].0, x[i]);
+            return Err(Refusal::discard(format_args!(
+                "state {i} ({name}) = {value} refused: not a finite number; nothing was set"
+            )));
+        }
+        self.model.set_continuous_states(x);
+        self.outputs_stale = true;
+        Ok(Status::Ok)
+    }
+
+    pub fn continuous_states(&mut self, init_mode: bool, x: &mut [f64]) -> CoreResult {
+        let status = self.up_to_date(init_mode);
+        self.model.continuous_states(x);
+        Ok(status)
+    }
+
+    pub fn nominals(&mut self, out: &mut [f64]) -> CoreResult {
+        self.model.nominals(out);
+        Ok(Status::Ok)
+    }
+
+    /// The state derivatives; a non-finite one is a Discard (the values are still written).
+    pub fn derivatives(&mut self, init_mode: bool, dx: &mut [f64]) -> CoreResult {
+        let status = self.up_to_date(init_mode);
+        self.model.derivatives(self.time, dx);
+        match dx.iter().position(|v| !v.is_finite()) {
+            None => Ok(status),
+            Some(i) => Err(self.not_finite("derivative of state", i, M::ME.states[i].0, dx[i])),
+        }
+    }
+
+    /// The event indicators; a non-finite one is a Discard (the values are still written).
+    pub fn event_indicators(&mut self, init_mode: bool, z: &mut [f64]) -> CoreResult {
+        let status = self.up_to_date(init_mode);
+        self.model.event_indicators(self.time, z);
+        match z.iter().position(|v| !v.is_finite()) {
+            None => Ok(status),
+            Some(i) => Err(self.not_finite("event indicator", i, M::ME.event_indicators[i], z[i])),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_finite(&self, what: &str, i: usize, name: &str, value: f64) -> Refusal {
+        let t = self.time;
+        Refusal::discard(format_args!(
+            "{what} {i} ({name}) is {value} at t = {t}: the states or inputs are out of range"
+        ))
+    }
+
+    /// The discrete update of Event Mode at the current time.
+    pub fn update_discrete_states(&mut self) -> (Status, EventUpdate) {
+        let time = self.time;
+        let (update, worst) = self.context_run(|m, ctx| m.update_discrete_states(time, ctx));
+        self.outputs_stale = false;
+        (worst, update)
     }
 }
 

@@ -8,8 +8,9 @@
 #![forbid(unsafe_code)]
 
 use crate::core::instance::{Core, CoreResult, Refusal, write_boolean};
+use crate::core::model_exchange::{EventUpdate, ModelExchange};
 use crate::core::snapshot::{self, LayerPhase, Snapshot};
-use crate::core::variables::{Kind, TypeSel};
+use crate::core::variables::{Causality, Kind, TypeSel, Variability};
 use crate::core::{Category, LogSink, Model, Status};
 use std::fmt;
 
@@ -53,6 +54,22 @@ pub trait Layer: 'static {
     /// The independent variable a version declares beside the table (name, type name).
     const INDEPENDENT: Option<(&'static str, &'static str)>;
 
+    // Model Exchange: its two states (which `ExitInitializationMode` and the mode changes
+    // enter), what the log says after initialization, and its functions.
+    const EVENT_MODE: Self::Phase;
+    const CONTINUOUS_TIME_MODE: Self::Phase;
+    const ME_INITIALIZED_NOTE: &'static str;
+    const ENTER_EVENT_MODE: Self::Func;
+    const ENTER_CONTINUOUS_TIME_MODE: Self::Func;
+    const UPDATE_DISCRETE_STATES: Self::Func;
+    const COMPLETED_INTEGRATOR_STEP: Self::Func;
+    const SET_TIME: Self::Func;
+    const SET_CONTINUOUS_STATES: Self::Func;
+    const GET_CONTINUOUS_STATES: Self::Func;
+    const GET_DERIVATIVES: Self::Func;
+    const GET_EVENT_INDICATORS: Self::Func;
+    const GET_NOMINALS: Self::Func;
+
     /// The C name of `func`, used in every message.
     fn func_name(func: Self::Func) -> &'static str;
     /// The state table: may `func` be called in `phase`?
@@ -81,6 +98,26 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
             core,
             phase: L::INSTANTIATED,
         }
+    }
+
+    /// A new Model Exchange instance (see [`LayerInstance::new`]).
+    pub fn new_model_exchange(name: String, sink: Box<dyn LogSink>, logging_on: bool) -> Self
+    where
+        M: ModelExchange,
+    {
+        let mut core = Core::new_model_exchange(name, sink, logging_on);
+        if let Some((name, type_name)) = L::INDEPENDENT {
+            core.declare_independent(name, type_name);
+        }
+        LayerInstance {
+            core,
+            phase: L::INSTANTIATED,
+        }
+    }
+
+    /// Was this instance instantiated for Model Exchange?
+    pub fn is_model_exchange(&self) -> bool {
+        self.core.is_model_exchange()
     }
 
     pub fn name(&self) -> &str {
@@ -238,12 +275,18 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
             Ok(worst) => worst,
             Err(r) => return self.refused(func, r),
         };
-        self.phase = L::STEPPING;
+        let note = if self.core.is_model_exchange() {
+            self.phase = L::EVENT_MODE;
+            L::ME_INITIALIZED_NOTE
+        } else {
+            self.phase = L::STEPPING;
+            L::INITIALIZED_NOTE
+        };
         let time = self.core.time();
         self.log(
             Status::Ok,
             Category::Events,
-            format_args!("initialized at t = {time}{}", L::INITIALIZED_NOTE),
+            format_args!("initialized at t = {time}{note}"),
         );
         Ok(worst)
     }
@@ -322,10 +365,38 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
         write: impl Fn(&Kind<M>, &mut M, T),
     ) -> CallResult {
         self.check(func)?;
+        if self.phase == L::CONTINUOUS_TIME_MODE {
+            self.continuous_inputs_only(func, vrs)?;
+        }
         let initialized = L::initialized(self.phase);
         self.core
             .set(sel, initialized, vrs, values, check_value, write)
             .or_else(|r| self.refused(func, r))
+    }
+
+    /// In Continuous-Time Mode only continuous inputs may be set (both versions' state
+    /// tables): a parameter, or any variable of a setter without continuous variables, waits
+    /// for Event Mode.
+    fn continuous_inputs_only(&mut self, func: L::Func, vrs: &[u32]) -> CallResult<()> {
+        let rows = M::variables();
+        for &vr in vrs {
+            if let Some(v) = rows.get(vr as usize) {
+                let continuous_input = v.causality == Causality::Input
+                    && v.variability == Variability::Continuous
+                    && matches!(v.kind, Kind::Real { .. });
+                if !continuous_input {
+                    let name = v.name;
+                    return self.fail(
+                        func,
+                        Status::Error,
+                        format_args!(
+                            "{name} cannot be set in Continuous-Time Mode (only continuous Real inputs; set it in Event Mode)"
+                        ),
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     /// A setter of C booleans (`fmi2Boolean`, `fmi3Boolean`): 0 is false, any other value
@@ -357,6 +428,9 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
         values: &[Result<&str, &[u8]>],
     ) -> CallResult {
         self.check(func)?;
+        if self.phase == L::CONTINUOUS_TIME_MODE {
+            self.continuous_inputs_only(func, vrs)?;
+        }
         let initialized = L::initialized(self.phase);
         self.core
             .set_strings(sel, initialized, vrs, values)
@@ -420,6 +494,9 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
 
     pub fn set_fmu_state(&mut self, snap: &Snapshot<M, L::Phase>) -> CallResult {
         self.check(L::SET_FMU_STATE)?;
+        if let Err(r) = self.core.check_interface(snap) {
+            return self.refused(L::SET_FMU_STATE, r);
+        }
         self.core.restore(snap);
         self.phase = snap.phase;
         let (phase, time) = (L::phase_name(snap.phase), snap.time);
@@ -445,10 +522,179 @@ impl<M: Model, L: Layer> LayerInstance<M, L> {
     pub fn deserialize(&mut self, data: &[u8]) -> CallResult<Snapshot<M, L::Phase>> {
         let func = L::DESERIALIZE_FMU_STATE;
         self.check(func)?;
-        match self.core.decode(data) {
+        match self.core.decode(data).and_then(|s| {
+            self.core.check_interface(&s)?;
+            Ok(s)
+        }) {
             Ok(s) => Ok(s),
             Err(r) => self.fail(func, r.status, format_args!("{}", r.message)),
         }
+    }
+}
+
+/// What an ME function needs to know of the arguments' C names (for its length refusals).
+#[derive(Debug, Clone, Copy)]
+pub struct MeArray {
+    pub array: &'static str,
+    pub count: &'static str,
+}
+
+/// The four ME functions that fill an array of doubles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeGet {
+    ContinuousStates,
+    Derivatives,
+    EventIndicators,
+    Nominals,
+}
+
+/// Model Exchange: the mode changes, the time and the states, the evaluations and the event
+/// iteration, written once for both versions. Every function checks its state (the layer's
+/// table), then that the instance is one of Model Exchange, then the array length.
+impl<M: ModelExchange, L: Layer> LayerInstance<M, L> {
+    /// The state check of an ME function plus the interface check.
+    fn check_me(&mut self, func: L::Func) -> CallResult<()> {
+        self.check(func)?;
+        if self.core.is_model_exchange() {
+            Ok(())
+        } else {
+            self.fail(
+                func,
+                Status::Error,
+                format_args!(
+                    "this instance was instantiated for Co-Simulation, not Model Exchange"
+                ),
+            )
+        }
+    }
+
+    /// The length of an ME array argument (`nx` or `nz`) must be the model's.
+    fn check_len(
+        &mut self,
+        func: L::Func,
+        arg: MeArray,
+        got: usize,
+        want: usize,
+    ) -> CallResult<()> {
+        if got == want {
+            Ok(())
+        } else {
+            let MeArray { array, count } = arg;
+            self.fail(
+                func,
+                Status::Error,
+                format_args!("{count} = {got}, but this FMU has {want} ({array})"),
+            )
+        }
+    }
+
+    /// FMI 3.0's `GetNumberOfContinuousStates` / `GetNumberOfEventIndicators`.
+    pub fn number_of(&mut self, func: L::Func, event_indicators: bool) -> CallResult<usize> {
+        self.check_me(func)?;
+        Ok(if event_indicators { M::NZ } else { M::NX })
+    }
+
+    pub fn enter_event_mode(&mut self) -> CallResult {
+        self.check_me(L::ENTER_EVENT_MODE)?;
+        self.phase = L::EVENT_MODE;
+        let t = self.core.time();
+        self.log(
+            Status::Ok,
+            Category::Events,
+            format_args!("entered Event Mode at t = {t}"),
+        );
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> CallResult {
+        self.check_me(L::ENTER_CONTINUOUS_TIME_MODE)?;
+        self.phase = L::CONTINUOUS_TIME_MODE;
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`.
+    pub fn update_discrete_states(&mut self) -> CallResult<(Status, EventUpdate)> {
+        self.check_me(L::UPDATE_DISCRETE_STATES)?;
+        Ok(self.core.update_discrete_states())
+    }
+
+    /// `CompletedIntegratorStep`: no step events (`enterEventMode`, `terminateSimulation`
+    /// both false).
+    pub fn completed_integrator_step(&mut self) -> CallResult<(bool, bool)> {
+        self.check_me(L::COMPLETED_INTEGRATOR_STEP)?;
+        Ok((false, false))
+    }
+
+    pub fn set_time(&mut self, time: f64) -> CallResult {
+        let func = L::SET_TIME;
+        self.check_me(func)?;
+        self.core.set_time(time).or_else(|r| self.refused(func, r))
+    }
+
+    pub fn set_continuous_states(&mut self, arg: MeArray, x: &[f64]) -> CallResult {
+        let func = L::SET_CONTINUOUS_STATES;
+        self.check_me(func)?;
+        self.check_len(func, arg, x.len(), M::NX)?;
+        self.core
+            .set_continuous_states(x)
+            .or_else(|r| self.refused(func, r))
+    }
+
+    /// The function of `what`.
+    pub fn me_get_func(what: MeGet) -> L::Func {
+        match what {
+            MeGet::ContinuousStates => L::GET_CONTINUOUS_STATES,
+            MeGet::Derivatives => L::GET_DERIVATIVES,
+            MeGet::EventIndicators => L::GET_EVENT_INDICATORS,
+            MeGet::Nominals => L::GET_NOMINALS,
+        }
+    }
+
+    /// One of the four array getters.
+    pub fn me_get(&mut self, what: MeGet, arg: MeArray, out: &mut [f64]) -> CallResult {
+        match what {
+            MeGet::ContinuousStates => self.get_continuous_states(arg, out),
+            MeGet::Derivatives => self.get_derivatives(arg, out),
+            MeGet::EventIndicators => self.get_event_indicators(arg, out),
+            MeGet::Nominals => self.get_nominals(arg, out),
+        }
+    }
+
+    pub fn get_continuous_states(&mut self, arg: MeArray, x: &mut [f64]) -> CallResult {
+        let func = L::GET_CONTINUOUS_STATES;
+        self.check_me(func)?;
+        self.check_len(func, arg, x.len(), M::NX)?;
+        let init = self.phase == L::INITIALIZATION_MODE;
+        self.core
+            .continuous_states(init, x)
+            .or_else(|r| self.refused(func, r))
+    }
+
+    pub fn get_nominals(&mut self, arg: MeArray, out: &mut [f64]) -> CallResult {
+        let func = L::GET_NOMINALS;
+        self.check_me(func)?;
+        self.check_len(func, arg, out.len(), M::NX)?;
+        self.core.nominals(out).or_else(|r| self.refused(func, r))
+    }
+
+    pub fn get_derivatives(&mut self, arg: MeArray, dx: &mut [f64]) -> CallResult {
+        let func = L::GET_DERIVATIVES;
+        self.check_me(func)?;
+        self.check_len(func, arg, dx.len(), M::NX)?;
+        let init = self.phase == L::INITIALIZATION_MODE;
+        self.core
+            .derivatives(init, dx)
+            .or_else(|r| self.refused(func, r))
+    }
+
+    pub fn get_event_indicators(&mut self, arg: MeArray, z: &mut [f64]) -> CallResult {
+        let func = L::GET_EVENT_INDICATORS;
+        self.check_me(func)?;
+        self.check_len(func, arg, z.len(), M::NZ)?;
+        let init = self.phase == L::INITIALIZATION_MODE;
+        self.core
+            .event_indicators(init, z)
+            .or_else(|r| self.refused(func, r))
     }
 }
 
@@ -502,6 +748,16 @@ macro_rules! layer_common {
         const TERMINATE: Self::Func = Func::Terminate;
         const RESET: Self::Func = Func::Reset;
         const DO_STEP: Self::Func = Func::DoStep;
+        const EVENT_MODE: Phase = Phase::EventMode;
+        const CONTINUOUS_TIME_MODE: Phase = Phase::ContinuousTimeMode;
+        const ENTER_EVENT_MODE: Self::Func = Func::EnterEventMode;
+        const ENTER_CONTINUOUS_TIME_MODE: Self::Func = Func::EnterContinuousTimeMode;
+        const COMPLETED_INTEGRATOR_STEP: Self::Func = Func::CompletedIntegratorStep;
+        const SET_TIME: Self::Func = Func::SetTime;
+        const SET_CONTINUOUS_STATES: Self::Func = Func::SetContinuousStates;
+        const GET_CONTINUOUS_STATES: Self::Func = Func::GetContinuousStates;
+        const GET_EVENT_INDICATORS: Self::Func = Func::GetEventIndicators;
+        const GET_NOMINALS: Self::Func = Func::GetNominalsOfContinuousStates;
 
         fn func_name(func: Self::Func) -> &'static str {
             func.name()

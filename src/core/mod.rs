@@ -5,6 +5,8 @@
 //! * [`variables`]: the variable table, the single source of truth for a model's interface
 //!   (drives get/set dispatch here and both `modelDescription.xml` files in `fmu-build`).
 //! * [`model`]: the small safe trait a model implements, and its [`ModelInfo`].
+//! * [`model_exchange`]: what a model adds to be offered as Model Exchange too
+//!   ([`ModelExchange`]: states, derivatives, event indicators, the discrete update).
 //! * [`instance`]: [`Core`], one instance's model, time, logging, get/set rules, stepping and
 //!   FMU states; refusals are a version-free [`Refusal`].
 //! * [`layer`]: the instance glue both layers share ([`layer::LayerInstance`]) over the
@@ -20,6 +22,7 @@ pub mod instance;
 pub mod layer;
 pub mod logging;
 pub mod model;
+pub mod model_exchange;
 pub mod snapshot;
 pub mod status;
 pub mod variables;
@@ -27,6 +30,7 @@ pub mod variables;
 pub use instance::{Core, CoreResult, Refusal};
 pub use logging::{Category, LogSink};
 pub use model::{DefaultExperiment, Model, ModelInfo, StepContext, StepOutcome};
+pub use model_exchange::{EventUpdate, MeDescription, ModelExchange};
 pub use snapshot::{LayerPhase, Snapshot};
 pub use status::Status;
 pub use variables::{Causality, EnumType, Kind, Variability, Variable};

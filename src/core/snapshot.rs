@@ -10,7 +10,7 @@
 //! | 2 | FMI layer that wrote it: 0 for FMI 2.0 (the reserved 0 of the first release), 3 for FMI 3.0 |
 //! | 4 | total length in bytes, checksum included |
 //! | 4 + n | GUID of the model (length, UTF-8 bytes) |
-//! | 1 + 1 | the layer's state-machine phase, flags (bit 0: outputs stale, bit 1: terminate requested) |
+//! | 1 + 1 | the layer's state-machine phase, flags (bit 0: outputs stale, bit 1: terminate requested, bit 2: a Model Exchange instance) |
 //! | 8 × 3 | time, last successful time, start time (f64 bits) |
 //! | ... | every table variable in table order: Real f64, Integer/Enumeration i32, Boolean u8, String u32 length + bytes |
 //! | ... | the model's hidden state ([`crate::core::Model::write_hidden`]) |
@@ -42,6 +42,8 @@ pub struct Snapshot<M, P> {
     pub phase: P,
     pub outputs_stale: bool,
     pub terminate_requested: bool,
+    /// Taken from a Model Exchange instance (only such an instance may continue from it).
+    pub model_exchange: bool,
     pub time: f64,
     pub last_successful_time: f64,
     pub start_time: f64,
@@ -176,7 +178,9 @@ pub fn encode<M: Model, P: LayerPhase>(snap: &Snapshot<M, P>, out: Vec<u8>) -> V
     w.u32(0); // total length, patched below
     w.bytes(M::INFO.guid.as_bytes());
     w.u8(snap.phase.code());
-    w.u8(snap.outputs_stale as u8 | (snap.terminate_requested as u8) << 1);
+    w.u8(snap.outputs_stale as u8
+        | (snap.terminate_requested as u8) << 1
+        | (snap.model_exchange as u8) << 2);
     w.f64(snap.time);
     w.f64(snap.last_successful_time);
     w.f64(snap.start_time);
@@ -252,6 +256,7 @@ pub fn decode<M: Model, P: LayerPhase>(data: &[u8]) -> Result<Snapshot<M, P>, St
         phase,
         outputs_stale: flags & 1 != 0,
         terminate_requested: flags & 2 != 0,
+        model_exchange: flags & 4 != 0,
         time: r.f64()?,
         last_successful_time: r.f64()?,
         start_time: r.f64()?,

@@ -341,6 +341,31 @@ impl<M> Variable<M> {
         }
     }
 
+    /// A continuous Real local: a calculated variable the importer can read but not set (the
+    /// Model Exchange state derivatives, event indicators, internal states).
+    pub const fn real_local(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        access: Access<M, f64>,
+    ) -> Self {
+        Variable {
+            name,
+            vr: 0,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            description,
+            kind: Kind::Real {
+                unit,
+                start: 0.0,
+                min: f64::NEG_INFINITY,
+                max: f64::INFINITY,
+                access,
+            },
+            depends_on: &[],
+        }
+    }
+
     /// A Boolean output.
     pub const fn bool_output(
         name: &'static str,

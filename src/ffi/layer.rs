@@ -5,7 +5,8 @@
 //! shapes, `FreeInstance` and the six FMU-state functions. A version's `abi` module keeps its
 //! C types, its logger, its instantiate function and one line per function.
 
-use crate::core::layer::{CallResult, Layer, LayerInstance};
+use crate::core::layer::{CallResult, Layer, LayerInstance, MeArray, MeGet};
+use crate::core::model_exchange::ModelExchange;
 use crate::core::{Category, LogSink, Model, Status};
 use crate::ffi::{self, Handle, HandleKind, StateBox, boundary};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -581,6 +582,84 @@ pub unsafe fn deserialize_fmu_state<M: Model, L: CLayer>(
                 }
                 Ok(Status::Ok)
             })
+        })
+    }
+}
+
+// ----- Model Exchange ----------------------------------------------------------------------------
+
+/// An ME function that reads an array of doubles (the states, the derivatives, the event
+/// indicators, the nominals): the state check, the array as a slice (NULL with a non-zero
+/// length refused), then `get` (which checks the length against the model's).
+///
+/// SAFETY: `c` as in [`entry`]; `values` points to `n` writable doubles (or is NULL).
+pub unsafe fn me_getter<M: ModelExchange, L: CLayer>(
+    c: *mut c_void,
+    what: MeGet,
+    values: *mut f64,
+    n: usize,
+    names: MeArray,
+) -> c_int {
+    let func = LayerInstance::<M, L>::me_get_func(what);
+    unsafe {
+        entry::<M, L>(c, func, |s| {
+            s.inst.check(func)?;
+            let out = arg(
+                &mut s.inst,
+                func,
+                ffi::slice_mut(values, n, names.array, names.count),
+            )?;
+            s.inst.me_get(what, names, out)
+        })
+    }
+}
+
+/// `SetContinuousStates`: as [`me_getter`] for an input array.
+///
+/// SAFETY: `c` as in [`entry`]; `values` points to `n` doubles (or is NULL).
+pub unsafe fn set_continuous_states<M: ModelExchange, L: CLayer>(
+    c: *mut c_void,
+    values: *const f64,
+    n: usize,
+    names: MeArray,
+) -> c_int {
+    let func = L::SET_CONTINUOUS_STATES;
+    unsafe {
+        entry::<M, L>(c, func, |s| {
+            s.inst.check(func)?;
+            let x = arg(
+                &mut s.inst,
+                func,
+                ffi::slice(values, n, names.array, names.count),
+            )?;
+            s.inst.set_continuous_states(names, x)
+        })
+    }
+}
+
+/// `CompletedIntegratorStep`: both output arguments written (NULL refused first).
+///
+/// SAFETY: `c` as in [`entry`]; both pointers NULL or writable; `T` is the version's boolean.
+pub unsafe fn completed_integrator_step<M: ModelExchange, L: CLayer, T: From<bool>>(
+    c: *mut c_void,
+    enter_event_mode: *mut T,
+    terminate_simulation: *mut T,
+) -> c_int {
+    let func = L::COMPLETED_INTEGRATOR_STEP;
+    unsafe {
+        entry::<M, L>(c, func, |s| {
+            s.inst.check(func)?;
+            if enter_event_mode.is_null() || terminate_simulation.is_null() {
+                return s.inst.fail(
+                    func,
+                    Status::Error,
+                    format_args!("enterEventMode* or terminateSimulation* is NULL"),
+                );
+            }
+            let (enter, terminate) = s.inst.completed_integrator_step()?;
+            *enter_event_mode = T::from(enter);
+            *terminate_simulation = T::from(terminate);
+            Ok(Status::Ok)
         })
     }
 }

@@ -11,8 +11,9 @@
 //! The functions are listed once, in [`crate::fmi2::functions`], which generates the exports.
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
+use crate::core::layer::{MeArray, MeGet};
 use crate::core::logging::escape_percent;
-use crate::core::{Category, LogSink, Model, Status};
+use crate::core::{Category, LogSink, Model, ModelExchange, Status};
 use crate::ffi::layer::{self, CLayer, stderr_note};
 use crate::ffi::{self, boundary};
 use crate::fmi2::instance::{CallResult, Instance};
@@ -33,7 +34,20 @@ pub type fmi2Status = c_int;
 pub type fmi2Type = c_int;
 pub type fmi2StatusKind = c_int;
 
+pub const FMI2_MODEL_EXCHANGE: fmi2Type = 0;
 pub const FMI2_CO_SIMULATION: fmi2Type = 1;
+
+/// `fmi2EventInfo`, filled by `fmi2NewDiscreteStates`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    pub new_discrete_states_needed: fmi2Boolean,
+    pub terminate_simulation: fmi2Boolean,
+    pub nominals_of_continuous_states_changed: fmi2Boolean,
+    pub values_of_continuous_states_changed: fmi2Boolean,
+    pub next_event_time_defined: fmi2Boolean,
+    pub next_event_time: fmi2Real,
+}
 
 /// `fmi2CallbackLogger`: variadic, printf-style.
 pub type fmi2CallbackLogger = unsafe extern "C" fn(
@@ -154,6 +168,46 @@ pub unsafe fn instantiate_exported<M: Model>(
     }
 }
 
+/// How an ME instance of `M` is made (`None`: the model offers Co-Simulation only).
+type MakeMe<M> = Option<fn(String, Box<dyn LogSink>, bool) -> Instance<M>>;
+
+/// `fmi2Instantiate` of a model offered as Model Exchange too (`export_fmi2!(M,
+/// ModelExchange)`): `fmuType` fmi2ModelExchange (0) or fmi2CoSimulation (1).
+///
+/// SAFETY: as [`instantiate`].
+pub unsafe fn instantiate_exported_me<M: ModelExchange>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    ffi::panic_hook::install();
+    boundary(
+        &mut (),
+        // SAFETY: caller contract for every pointer read below.
+        |_| unsafe {
+            instantiate_checked::<M>(
+                instance_name,
+                fmu_type,
+                guid,
+                resource_location,
+                functions,
+                logging_on,
+                Some(Instance::<M>::new_model_exchange),
+            )
+        },
+        |_, what| {
+            stderr_note::<M>(
+                "fmi2Instantiate",
+                &format!("internal error (panic: {what})"),
+            )
+        },
+    )
+}
+
 /// `fmi2Instantiate`.
 ///
 /// SAFETY: every pointer argument must be NULL or point to a valid NUL-terminated string /
@@ -178,6 +232,7 @@ pub unsafe fn instantiate<M: Model>(
                 resource_location,
                 functions,
                 logging_on,
+                None,
             )
         },
         |_, what| {
@@ -196,6 +251,7 @@ unsafe fn instantiate_checked<M: Model>(
     resource_location: fmi2String,
     functions: *const fmi2CallbackFunctions,
     logging_on: fmi2Boolean,
+    make_me: MakeMe<M>,
 ) -> fmi2Component {
     const F: &str = "fmi2Instantiate";
     if functions.is_null() {
@@ -230,11 +286,20 @@ unsafe fn instantiate_checked<M: Model>(
         Some(n) if !n.to_bytes().iter().all(u8::is_ascii_whitespace) => n,
         _ => return refuse("instanceName is NULL or empty".into()),
     };
-    if fmu_type != FMI2_CO_SIMULATION {
-        return refuse(format!(
-            "fmuType {fmu_type} requested, but this FMU implements Co-Simulation (fmi2CoSimulation = 1) only"
-        ));
-    }
+    let make = match (fmu_type, make_me) {
+        (FMI2_CO_SIMULATION, _) => Instance::<M>::new,
+        (FMI2_MODEL_EXCHANGE, Some(make)) => make,
+        (_, Some(_)) => {
+            return refuse(format!(
+                "fmuType {fmu_type} requested, but this FMU implements Model Exchange (fmi2ModelExchange = 0) and Co-Simulation (fmi2CoSimulation = 1)"
+            ));
+        }
+        (_, None) => {
+            return refuse(format!(
+                "fmuType {fmu_type} requested, but this FMU implements Co-Simulation (fmi2CoSimulation = 1) only"
+            ));
+        }
+    };
     if guid.is_null() {
         return refuse(format!("fmuGUID is NULL (expected {})", M::INFO.guid));
     }
@@ -272,7 +337,7 @@ unsafe fn instantiate_checked<M: Model>(
         }
     };
     let display_name = name.to_string_lossy().into_owned();
-    let mut inst = Instance::<M>::new(display_name, Box::new(log.clone()), logging_on != 0);
+    let mut inst = make(display_name, Box::new(log.clone()), logging_on != 0);
     if let Some(note) = note_resource {
         inst.log(
             Status::Warning,
@@ -284,8 +349,13 @@ unsafe fn instantiate_checked<M: Model>(
         Status::Ok,
         Category::Events,
         format_args!(
-            "{F}: {} instantiated (GUID {})",
+            "{F}: {} instantiated for {} (GUID {})",
             M::INFO.model_identifier,
+            if inst.is_model_exchange() {
+                "Model Exchange"
+            } else {
+                "Co-Simulation"
+            },
             M::INFO.guid
         ),
     );
@@ -594,3 +664,105 @@ pub unsafe fn get_string_status<M: Model>(
 ) -> fmi2Status {
     unsafe { layer::entry::<M, Fmi2>(c, Func::GetStringStatus, |s| s.inst.get_string_status(kind)) }
 }
+
+// ----- Model Exchange ------------------------------------------------------------------------------
+
+const X: MeArray = MeArray {
+    array: "x[]",
+    count: "nx",
+};
+const DX: MeArray = MeArray {
+    array: "derivatives[]",
+    count: "nx",
+};
+const X_NOMINAL: MeArray = MeArray {
+    array: "x_nominal[]",
+    count: "nx",
+};
+const Z: MeArray = MeArray {
+    array: "eventIndicators[]",
+    count: "ni",
+};
+
+pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
+    unsafe { layer::entry::<M, Fmi2>(c, Func::EnterEventMode, |s| s.inst.enter_event_mode()) }
+}
+
+pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        layer::entry::<M, Fmi2>(c, Func::EnterContinuousTimeMode, |s| {
+            s.inst.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// `fmi2NewDiscreteStates`: the event info written on success (NULL refused first).
+pub unsafe fn new_discrete_states<M: ModelExchange>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    const F: Func = Func::NewDiscreteStates;
+    unsafe {
+        layer::entry::<M, Fmi2>(c, F, |s| {
+            s.inst.check(F)?;
+            if info.is_null() {
+                return s
+                    .inst
+                    .fail(F, Status::Error, format_args!("fmi2EventInfo* is NULL"));
+            }
+            let (status, u) = s.inst.update_discrete_states()?;
+            *info = fmi2EventInfo {
+                new_discrete_states_needed: u.discrete_states_need_update.into(),
+                terminate_simulation: u.terminate_simulation.into(),
+                nominals_of_continuous_states_changed: u.nominals_changed.into(),
+                values_of_continuous_states_changed: u.values_changed.into(),
+                next_event_time_defined: u.next_event_time.is_some().into(),
+                next_event_time: u.next_event_time.unwrap_or(0.0),
+            };
+            Ok(status)
+        })
+    }
+}
+
+pub unsafe fn completed_integrator_step<M: ModelExchange>(
+    c: fmi2Component,
+    _no_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe { layer::completed_integrator_step::<M, Fmi2, _>(c, enter_event_mode, terminate) }
+}
+
+pub unsafe fn set_time<M: ModelExchange>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    unsafe { layer::entry::<M, Fmi2>(c, Func::SetTime, |s| s.inst.set_time(time)) }
+}
+
+pub unsafe fn set_continuous_states<M: ModelExchange>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    unsafe { layer::set_continuous_states::<M, Fmi2>(c, x, nx, X) }
+}
+
+/// `me_getter!(name(array, count) = What, NAMES)`: an ME array getter, one line over
+/// [`layer::me_getter`].
+macro_rules! me_getter {
+    ($name:ident($a:ident, $n:ident) = $what:ident, $names:expr) => {
+        pub unsafe fn $name<M: ModelExchange>(
+            c: fmi2Component,
+            $a: *mut fmi2Real,
+            $n: usize,
+        ) -> fmi2Status {
+            unsafe { layer::me_getter::<M, Fmi2>(c, MeGet::$what, $a, $n, $names) }
+        }
+    };
+}
+
+me_getter!(get_derivatives(dx, nx) = Derivatives, DX);
+me_getter!(get_event_indicators(z, ni) = EventIndicators, Z);
+me_getter!(get_continuous_states(x, nx) = ContinuousStates, X);
+me_getter!(
+    get_nominals_of_continuous_states(x_nominal, nx) = Nominals,
+    X_NOMINAL
+);

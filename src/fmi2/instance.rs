@@ -136,8 +136,24 @@ impl<M: Model> Instance<M> {
         self.step(tc, h)
     }
 
-    fn unsupported_status(&mut self, func: Func, kind: i32) -> CallResult {
+    /// The state check of a Co-Simulation-only function (the status functions), plus the
+    /// interface check: terminated is a state of both interface types.
+    fn check_cs(&mut self, func: Func) -> CallResult<()> {
         self.check(func)?;
+        if self.is_model_exchange() {
+            return self.fail(
+                func,
+                Status::Error,
+                format_args!(
+                    "a Co-Simulation function; this instance was instantiated for Model Exchange"
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    fn unsupported_status(&mut self, func: Func, kind: i32) -> CallResult {
+        self.check_cs(func)?;
         let what = match kind {
             STATUS_KIND_DO_STEP => "fmi2DoStepStatus (this FMU never returns fmi2Pending)",
             STATUS_KIND_PENDING => "fmi2PendingStatus (this FMU never returns fmi2Pending)",
@@ -168,7 +184,7 @@ impl<M: Model> Instance<M> {
 
     pub fn get_real_status(&mut self, kind: i32, value: &mut f64) -> CallResult {
         if kind == STATUS_KIND_LAST_SUCCESSFUL_TIME {
-            self.check(Func::GetRealStatus)?;
+            self.check_cs(Func::GetRealStatus)?;
             *value = self.core().last_successful_time();
             Ok(Status::Ok)
         } else {
@@ -178,7 +194,7 @@ impl<M: Model> Instance<M> {
 
     pub fn get_boolean_status(&mut self, kind: i32, value: &mut bool) -> CallResult {
         if kind == STATUS_KIND_TERMINATED {
-            self.check(Func::GetBooleanStatus)?;
+            self.check_cs(Func::GetBooleanStatus)?;
             *value = self.core().terminate_requested();
             Ok(Status::Ok)
         } else {

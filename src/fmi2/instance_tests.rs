@@ -142,6 +142,8 @@ fn standard(f: Func) -> &'static [Phase] {
         Func::SetDebugLogging => &[
             Instantiated,
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepInProgress,
             StepFailed,
@@ -152,6 +154,8 @@ fn standard(f: Func) -> &'static [Phase] {
         Func::FreeInstance => &[
             Instantiated,
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepFailed,
             StepCanceled,
@@ -162,10 +166,12 @@ fn standard(f: Func) -> &'static [Phase] {
         Func::SetupExperiment => &[Instantiated],
         Func::EnterInitializationMode => &[Instantiated],
         Func::ExitInitializationMode => &[InitializationMode],
-        Func::Terminate => &[StepComplete, StepFailed],
+        Func::Terminate => &[StepComplete, StepFailed, EventMode, ContinuousTimeMode],
         Func::Reset => &[
             Instantiated,
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepFailed,
             StepCanceled,
@@ -174,15 +180,22 @@ fn standard(f: Func) -> &'static [Phase] {
         ],
         Func::GetReal | Func::GetInteger | Func::GetBoolean | Func::GetString => &[
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepFailed,
             StepCanceled,
             Terminated,
             Error,
         ],
-        Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString => {
-            &[Instantiated, InitializationMode, StepComplete]
-        }
+        // continuousTimeMode: continuous inputs only (checked per variable, not by the mask).
+        Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString => &[
+            Instantiated,
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            StepComplete,
+        ],
         Func::GetFMUstate
         | Func::SetFMUstate
         | Func::FreeFMUstate
@@ -191,6 +204,8 @@ fn standard(f: Func) -> &'static [Phase] {
         | Func::DeSerializeFMUstate => &[
             Instantiated,
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepFailed,
             StepCanceled,
@@ -199,6 +214,8 @@ fn standard(f: Func) -> &'static [Phase] {
         ],
         Func::GetDirectionalDerivative => &[
             InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
             StepComplete,
             StepFailed,
             StepCanceled,
@@ -216,12 +233,33 @@ fn standard(f: Func) -> &'static [Phase] {
         | Func::GetIntegerStatus
         | Func::GetBooleanStatus
         | Func::GetStringStatus => &[StepComplete, StepInProgress, StepFailed, Terminated],
+        // Model Exchange (FMI 2.0.5, section 3.2.3).
+        Func::EnterEventMode => &[EventMode, ContinuousTimeMode],
+        Func::NewDiscreteStates | Func::EnterContinuousTimeMode => &[EventMode],
+        Func::CompletedIntegratorStep | Func::SetContinuousStates => &[ContinuousTimeMode],
+        Func::SetTime => &[EventMode, ContinuousTimeMode],
+        Func::GetEventIndicators | Func::GetContinuousStates => &[
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
+        Func::GetDerivatives => &[EventMode, ContinuousTimeMode, Terminated, Error],
+        Func::GetNominalsOfContinuousStates => &[
+            Instantiated,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
     }
 }
 
 #[test]
 fn every_func_mask_matches_the_standard() {
-    for f in FUNCS {
+    // Every function, the Model Exchange ones included (their calls: tests/me_hardening.rs).
+    for &f in Func::ALL {
         for p in Phase::ALL {
             assert_eq!(
                 f.allowed().contains(p),

@@ -15,7 +15,7 @@ pub mod instance;
 pub mod snapshot;
 pub mod state_machine;
 
-pub use functions::{FUNCTION_NAMES, Func};
+pub use functions::{CS_FUNCTION_NAMES, FUNCTION_NAMES, Func, ME_FUNCTION_NAMES};
 pub use instance::Instance;
 pub use state_machine::Phase;
 

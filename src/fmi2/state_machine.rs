@@ -1,5 +1,7 @@
-//! The FMI 2.0 Co-Simulation state machine: the states of the standard and, for each of the
-//! 34 functions, the states it may be called in (the standard's state table, CS column). The
+//! The FMI 2.0 state machines: the states of the standard and, for each of the 44 functions,
+//! the states it may be called in (the standard's state tables of Co-Simulation, section 4.2.4,
+//! and Model Exchange, section 3.2.3: a Co-Simulation instance never enters eventMode or
+//! continuousTimeMode, a Model Exchange instance never stepComplete..stepCanceled). The
 //! one place the FMI 2.0 layer decides whether a call is legal ([`Func::allowed`], enforced by
 //! [`crate::core::layer::LayerInstance::check`]).
 #![forbid(unsafe_code)]
@@ -22,6 +24,9 @@ impl Layer for Fmi2 {
     const GET_FMU_STATE: Func = Func::GetFMUstate;
     const SET_FMU_STATE: Func = Func::SetFMUstate;
     const DESERIALIZE_FMU_STATE: Func = Func::DeSerializeFMUstate;
+    const ME_INITIALIZED_NOTE: &'static str = ", in event mode (Model Exchange)";
+    const UPDATE_DISCRETE_STATES: Func = Func::NewDiscreteStates;
+    const GET_DERIVATIVES: Func = Func::GetDerivatives;
 
     crate::core::layer::layer_common!();
 }
@@ -40,10 +45,14 @@ pub enum Phase {
     Terminated = 6,
     Error = 7,
     Fatal = 8,
+    /// Model Exchange: Event Mode (after initialization and at every event).
+    EventMode = 9,
+    /// Model Exchange: Continuous-Time Mode (the importer integrates).
+    ContinuousTimeMode = 10,
 }
 
 impl Phase {
-    pub const ALL: [Phase; 9] = [
+    pub const ALL: [Phase; 11] = [
         Phase::Instantiated,
         Phase::InitializationMode,
         Phase::StepComplete,
@@ -53,6 +62,8 @@ impl Phase {
         Phase::Terminated,
         Phase::Error,
         Phase::Fatal,
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
     ];
 
     pub fn name(self) -> &'static str {
@@ -66,6 +77,8 @@ impl Phase {
             Phase::Terminated => "terminated",
             Phase::Error => "error",
             Phase::Fatal => "fatal",
+            Phase::EventMode => "eventMode",
+            Phase::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 
@@ -97,6 +110,8 @@ use Phase::*;
 const ANY_LIVE: Phases = Phases::of(&[
     Instantiated,
     InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
     StepComplete,
     StepInProgress,
     StepFailed,
@@ -109,6 +124,8 @@ const ANY_LIVE: Phases = Phases::of(&[
 const LIFE: Phases = Phases::of(&[
     Instantiated,
     InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
     StepComplete,
     StepFailed,
     StepCanceled,
@@ -117,13 +134,30 @@ const LIFE: Phases = Phases::of(&[
 ]);
 const GETTERS: Phases = Phases::of(&[
     InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
     StepComplete,
     StepFailed,
     StepCanceled,
     Terminated,
     Error,
 ]);
-const SETTERS: Phases = Phases::of(&[Instantiated, InitializationMode, StepComplete]);
+/// Setters; in continuousTimeMode only continuous inputs (checked by the instance).
+const SETTERS: Phases = Phases::of(&[
+    Instantiated,
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    StepComplete,
+]);
+/// The ME evaluations (states, event indicators).
+const ME_EVALUATE: Phases = Phases::of(&[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+]);
 const STATUS: Phases = Phases::of(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
 impl Func {
@@ -136,7 +170,9 @@ impl Func {
             Func::FreeInstance => Phases(LIFE.0 | Fatal.bit()),
             Func::SetupExperiment | Func::EnterInitializationMode => Phases::of(&[Instantiated]),
             Func::ExitInitializationMode => Phases::of(&[InitializationMode]),
-            Func::Terminate => Phases::of(&[StepComplete, StepFailed]),
+            Func::Terminate => {
+                Phases::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode])
+            }
             Func::Reset
             | Func::GetFMUstate
             | Func::SetFMUstate
@@ -147,7 +183,9 @@ impl Func {
             Func::GetReal | Func::GetInteger | Func::GetBoolean | Func::GetString => GETTERS,
             Func::GetDirectionalDerivative => GETTERS,
             Func::SetReal | Func::SetInteger | Func::SetBoolean | Func::SetString => SETTERS,
-            Func::SetRealInputDerivatives => SETTERS,
+            Func::SetRealInputDerivatives => {
+                Phases::of(&[Instantiated, InitializationMode, StepComplete])
+            }
             Func::GetRealOutputDerivatives => {
                 Phases::of(&[StepComplete, StepFailed, StepCanceled, Terminated, Error])
             }
@@ -158,6 +196,21 @@ impl Func {
             | Func::GetIntegerStatus
             | Func::GetBooleanStatus
             | Func::GetStringStatus => STATUS,
+            Func::EnterEventMode => Phases::of(&[EventMode, ContinuousTimeMode]),
+            Func::NewDiscreteStates | Func::EnterContinuousTimeMode => Phases::of(&[EventMode]),
+            Func::CompletedIntegratorStep | Func::SetContinuousStates => {
+                Phases::of(&[ContinuousTimeMode])
+            }
+            Func::SetTime => Phases::of(&[EventMode, ContinuousTimeMode]),
+            Func::GetEventIndicators | Func::GetContinuousStates => ME_EVALUATE,
+            Func::GetDerivatives => Phases::of(&[EventMode, ContinuousTimeMode, Terminated, Error]),
+            Func::GetNominalsOfContinuousStates => Phases::of(&[
+                Instantiated,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
         }
     }
 }

@@ -12,7 +12,8 @@
 //! The functions are listed once, in [`crate::fmi3::functions`], which generates the exports.
 #![allow(non_camel_case_types, clippy::missing_safety_doc)]
 
-use crate::core::{Category, LogSink, Model, Status};
+use crate::core::layer::{MeArray, MeGet};
+use crate::core::{Category, LogSink, Model, ModelExchange, Status};
 use crate::ffi::layer::{self, CLayer, arg, scalar, stderr_note};
 use crate::ffi::{self, boundary};
 use crate::fmi3::instance::{CallResult, Instance, StepReport, types};
@@ -168,6 +169,42 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
     )
 }
 
+/// `fmi3InstantiateModelExchange` of a model exported with Model Exchange
+/// (`export_fmi3!(M, ModelExchange)`).
+///
+/// SAFETY: every pointer argument must be NULL or point to a valid NUL-terminated string, as
+/// the standard requires.
+pub unsafe fn instantiate_model_exchange_offered<M: ModelExchange>(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log_message: Option<fmi3LogMessageCallback>,
+) -> fmi3Instance {
+    ffi::panic_hook::install();
+    const F: &str = "fmi3InstantiateModelExchange";
+    boundary(
+        &mut (),
+        // SAFETY: caller contract for every pointer read below.
+        |_| unsafe {
+            instantiate_checked::<M>(
+                F,
+                instance_name,
+                token,
+                logging_on,
+                0,
+                0,
+                env,
+                log_message,
+                Instance::<M>::new_model_exchange,
+            )
+        },
+        |_, what| stderr_note::<M>(F, &format!("internal error (panic: {what})")),
+    )
+}
+
 /// `fmi3InstantiateScheduledExecution`: these FMUs implement Co-Simulation only.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate_scheduled_execution<M: Model>(
@@ -189,7 +226,7 @@ pub unsafe fn instantiate_scheduled_execution<M: Model>(
                 log_message,
                 env,
                 "fmi3InstantiateScheduledExecution",
-                "this FMU implements Co-Simulation only (no <ScheduledExecution> in modelDescription.xml); use fmi3InstantiateCoSimulation",
+                "this FMU does not implement Scheduled Execution (no <ScheduledExecution> in modelDescription.xml); use fmi3InstantiateCoSimulation",
             )
         },
         |_, _| {},
@@ -259,6 +296,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         // SAFETY: caller contract for every pointer read below.
         |_| unsafe {
             instantiate_checked::<M>(
+                "fmi3InstantiateCoSimulation",
                 instance_name,
                 token,
                 logging_on,
@@ -266,6 +304,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
                 n_required,
                 env,
                 log_message,
+                Instance::<M>::new,
             )
         },
         |_, what| {
@@ -277,7 +316,11 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     )
 }
 
+/// The checks both instantiate functions make (`F` names the function; Model Exchange passes
+/// no event mode and no required variables) and the instance `make` creates.
+#[allow(clippy::too_many_arguments)]
 unsafe fn instantiate_checked<M: Model>(
+    #[allow(non_snake_case)] F: &str,
     instance_name: fmi3String,
     token: fmi3String,
     logging_on: fmi3Boolean,
@@ -285,8 +328,8 @@ unsafe fn instantiate_checked<M: Model>(
     n_required: usize,
     env: fmi3InstanceEnvironment,
     log_message: Option<fmi3LogMessageCallback>,
+    make: fn(String, Box<dyn LogSink>, bool) -> Instance<M>,
 ) -> fmi3Instance {
-    const F: &str = "fmi3InstantiateCoSimulation";
     let refuse = |why: String| refuse_instantiation::<M>(log_message, env, F, &why);
     let name = if instance_name.is_null() {
         None
@@ -328,7 +371,7 @@ unsafe fn instantiate_checked<M: Model>(
         ));
     }
     let log = CLogger { log_message, env };
-    let mut inst = Instance::<M>::new(name, Box::new(log.clone()), logging_on != 0);
+    let mut inst = make(name, Box::new(log.clone()), logging_on != 0);
     inst.log(
         Status::Ok,
         Category::Events,
@@ -630,3 +673,165 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 ) -> fmi3Status {
     unsafe { layer::deserialize_fmu_state::<M, Fmi3>(c, data, size, state) }
 }
+
+// ----- Model Exchange ------------------------------------------------------------------------------
+
+const X: MeArray = MeArray {
+    array: "continuousStates[]",
+    count: "nContinuousStates",
+};
+const DX: MeArray = MeArray {
+    array: "derivatives[]",
+    count: "nContinuousStates",
+};
+const NOMINALS: MeArray = MeArray {
+    array: "nominals[]",
+    count: "nContinuousStates",
+};
+const Z: MeArray = MeArray {
+    array: "eventIndicators[]",
+    count: "nEventIndicators",
+};
+
+pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
+    unsafe { layer::entry::<M, Fmi3>(c, Func::EnterEventMode, |s| s.inst.enter_event_mode()) }
+}
+
+pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
+    unsafe {
+        layer::entry::<M, Fmi3>(c, Func::EnterContinuousTimeMode, |s| {
+            s.inst.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// `fmi3UpdateDiscreteStates`: the six output arguments written on success (a NULL one
+/// refused first).
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn update_discrete_states<M: ModelExchange>(
+    c: fmi3Instance,
+    discrete_states_need_update: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    nominals_changed: *mut fmi3Boolean,
+    values_changed: *mut fmi3Boolean,
+    next_event_time_defined: *mut fmi3Boolean,
+    next_event_time: *mut fmi3Float64,
+) -> fmi3Status {
+    const F: Func = Func::UpdateDiscreteStates;
+    unsafe {
+        layer::entry::<M, Fmi3>(c, F, |s| {
+            s.inst.check(F)?;
+            let least = (discrete_states_need_update as usize)
+                .min(terminate_simulation as usize)
+                .min(nominals_changed as usize)
+                .min(values_changed as usize)
+                .min(next_event_time_defined as usize)
+                .min(next_event_time as usize);
+            if least == 0 {
+                return s.inst.fail(
+                    F,
+                    Status::Error,
+                    format_args!("an output argument (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime) is NULL"),
+                );
+            }
+            let (status, u) = s.inst.update_discrete_states()?;
+            *discrete_states_need_update = u.discrete_states_need_update.into();
+            *terminate_simulation = u.terminate_simulation.into();
+            *nominals_changed = u.nominals_changed.into();
+            *values_changed = u.values_changed.into();
+            *next_event_time_defined = u.next_event_time.is_some().into();
+            *next_event_time = u.next_event_time.unwrap_or(0.0);
+            Ok(status)
+        })
+    }
+}
+
+pub unsafe fn completed_integrator_step<M: ModelExchange>(
+    c: fmi3Instance,
+    _no_set_prior: fmi3Boolean,
+    enter_event_mode: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    unsafe {
+        layer::completed_integrator_step::<M, Fmi3, _>(c, enter_event_mode, terminate_simulation)
+    }
+}
+
+pub unsafe fn set_time<M: ModelExchange>(c: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    unsafe { layer::entry::<M, Fmi3>(c, Func::SetTime, |s| s.inst.set_time(time)) }
+}
+
+pub unsafe fn set_continuous_states<M: ModelExchange>(
+    c: fmi3Instance,
+    states: *const fmi3Float64,
+    n_states: usize,
+) -> fmi3Status {
+    unsafe { layer::set_continuous_states::<M, Fmi3>(c, states, n_states, X) }
+}
+
+/// `GetNumberOfContinuousStates` / `GetNumberOfEventIndicators`: the count written on
+/// success (NULL refused).
+///
+/// SAFETY: `c` as in [`layer::entry`]; `n` NULL or writable.
+unsafe fn number_of<M: ModelExchange>(c: fmi3Instance, func: Func, n: *mut usize) -> fmi3Status {
+    unsafe {
+        layer::entry::<M, Fmi3>(c, func, |s| {
+            s.inst.check(func)?;
+            if n.is_null() {
+                return s
+                    .inst
+                    .fail(func, Status::Error, format_args!("the count* is NULL"));
+            }
+            let count = s
+                .inst
+                .number_of(func, func == Func::GetNumberOfEventIndicators)?;
+            *n = count;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn get_number_of_event_indicators<M: ModelExchange>(
+    c: fmi3Instance,
+    n_indicators: *mut usize,
+) -> fmi3Status {
+    unsafe { number_of::<M>(c, Func::GetNumberOfEventIndicators, n_indicators) }
+}
+
+pub unsafe fn get_number_of_continuous_states<M: ModelExchange>(
+    c: fmi3Instance,
+    n_states: *mut usize,
+) -> fmi3Status {
+    unsafe { number_of::<M>(c, Func::GetNumberOfContinuousStates, n_states) }
+}
+
+/// `me_getter!(name(array, count) = What, NAMES)`: an ME array getter, one line over
+/// [`layer::me_getter`].
+macro_rules! me_getter {
+    ($name:ident($a:ident, $n:ident) = $what:ident, $names:expr) => {
+        pub unsafe fn $name<M: ModelExchange>(
+            c: fmi3Instance,
+            $a: *mut fmi3Float64,
+            $n: usize,
+        ) -> fmi3Status {
+            unsafe { layer::me_getter::<M, Fmi3>(c, MeGet::$what, $a, $n, $names) }
+        }
+    };
+}
+
+me_getter!(
+    get_continuous_state_derivatives(derivatives, n_states) = Derivatives,
+    DX
+);
+me_getter!(
+    get_event_indicators(indicators, n_indicators) = EventIndicators,
+    Z
+);
+me_getter!(
+    get_continuous_states(states, n_states) = ContinuousStates,
+    X
+);
+me_getter!(
+    get_nominals_of_continuous_states(nominals, n_states) = Nominals,
+    NOMINALS
+);

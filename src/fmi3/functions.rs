@@ -1,7 +1,8 @@
 //! The FMI 3.0 function list, written once: every function `fmi3Functions.h` declares, with
 //! its C signature and how it is answered: `fwd f` forwards the arguments to `abi::f`,
-//! `refuse` answers `fmi3Error` with the logged reason (`abi::unsupported`: Model Exchange,
-//! Scheduled Execution, Event Mode, Configuration Mode, clocks, derivatives).
+//! `me f` forwards them for a model exported with Model Exchange and is refused otherwise,
+//! `refuse` answers `fmi3Error` with the logged reason (`abi::unsupported`: Scheduled
+//! Execution, Configuration Mode, clocks, directional derivatives...).
 //! [`fmi3_functions!`] expands it into [`Func`], [`FUNCTION_NAMES`] (what `fmu-build` checks a
 //! binary against) and, in a model's `cdylib` crate, the exports
 //! ([`export_fmi3!`](crate::export_fmi3)).
@@ -22,7 +23,7 @@ macro_rules! fmi3_functions {
             FreeInstance = fmi3FreeInstance(instance: fmi3Instance) -> () => (fwd free_instance);
             EnterInitializationMode = fmi3EnterInitializationMode(instance: fmi3Instance, tolerance_defined: fmi3Boolean, tolerance: fmi3Float64, start_time: fmi3Float64, stop_time_defined: fmi3Boolean, stop_time: fmi3Float64) -> fmi3Status => (fwd enter_initialization_mode);
             ExitInitializationMode = fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status => (fwd exit_initialization_mode);
-            EnterEventMode = fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status => (refuse);
+            EnterEventMode = fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status => (me enter_event_mode);
             Terminate = fmi3Terminate(instance: fmi3Instance) -> fmi3Status => (fwd terminate);
             Reset = fmi3Reset(instance: fmi3Instance) -> fmi3Status => (fwd reset);
             // ----- getters
@@ -80,18 +81,18 @@ macro_rules! fmi3_functions {
             SetShiftDecimal = fmi3SetShiftDecimal(instance: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, shifts: *const fmi3Float64) -> fmi3Status => (refuse);
             SetShiftFraction = fmi3SetShiftFraction(instance: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64) -> fmi3Status => (refuse);
             EvaluateDiscreteStates = fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status => (refuse);
-            UpdateDiscreteStates = fmi3UpdateDiscreteStates(instance: fmi3Instance, discrete_states_need_update: *mut fmi3Boolean, terminate_simulation: *mut fmi3Boolean, nominals_changed: *mut fmi3Boolean, values_changed: *mut fmi3Boolean, next_event_time_defined: *mut fmi3Boolean, next_event_time: *mut fmi3Float64) -> fmi3Status => (refuse);
+            UpdateDiscreteStates = fmi3UpdateDiscreteStates(instance: fmi3Instance, discrete_states_need_update: *mut fmi3Boolean, terminate_simulation: *mut fmi3Boolean, nominals_changed: *mut fmi3Boolean, values_changed: *mut fmi3Boolean, next_event_time_defined: *mut fmi3Boolean, next_event_time: *mut fmi3Float64) -> fmi3Status => (me update_discrete_states);
             // ----- Model Exchange
-            EnterContinuousTimeMode = fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status => (refuse);
-            CompletedIntegratorStep = fmi3CompletedIntegratorStep(instance: fmi3Instance, no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean, terminate_simulation: *mut fmi3Boolean) -> fmi3Status => (refuse);
-            SetTime = fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status => (refuse);
-            SetContinuousStates = fmi3SetContinuousStates(instance: fmi3Instance, states: *const fmi3Float64, n_states: usize) -> fmi3Status => (refuse);
-            GetContinuousStateDerivatives = fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, n_states: usize) -> fmi3Status => (refuse);
-            GetEventIndicators = fmi3GetEventIndicators(instance: fmi3Instance, indicators: *mut fmi3Float64, n_indicators: usize) -> fmi3Status => (refuse);
-            GetContinuousStates = fmi3GetContinuousStates(instance: fmi3Instance, states: *mut fmi3Float64, n_states: usize) -> fmi3Status => (refuse);
-            GetNominalsOfContinuousStates = fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, n_states: usize) -> fmi3Status => (refuse);
-            GetNumberOfEventIndicators = fmi3GetNumberOfEventIndicators(instance: fmi3Instance, n_indicators: *mut usize) -> fmi3Status => (refuse);
-            GetNumberOfContinuousStates = fmi3GetNumberOfContinuousStates(instance: fmi3Instance, n_states: *mut usize) -> fmi3Status => (refuse);
+            EnterContinuousTimeMode = fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status => (me enter_continuous_time_mode);
+            CompletedIntegratorStep = fmi3CompletedIntegratorStep(instance: fmi3Instance, no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean, terminate_simulation: *mut fmi3Boolean) -> fmi3Status => (me completed_integrator_step);
+            SetTime = fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status => (me set_time);
+            SetContinuousStates = fmi3SetContinuousStates(instance: fmi3Instance, states: *const fmi3Float64, n_states: usize) -> fmi3Status => (me set_continuous_states);
+            GetContinuousStateDerivatives = fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, n_states: usize) -> fmi3Status => (me get_continuous_state_derivatives);
+            GetEventIndicators = fmi3GetEventIndicators(instance: fmi3Instance, indicators: *mut fmi3Float64, n_indicators: usize) -> fmi3Status => (me get_event_indicators);
+            GetContinuousStates = fmi3GetContinuousStates(instance: fmi3Instance, states: *mut fmi3Float64, n_states: usize) -> fmi3Status => (me get_continuous_states);
+            GetNominalsOfContinuousStates = fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, n_states: usize) -> fmi3Status => (me get_nominals_of_continuous_states);
+            GetNumberOfEventIndicators = fmi3GetNumberOfEventIndicators(instance: fmi3Instance, n_indicators: *mut usize) -> fmi3Status => (me get_number_of_event_indicators);
+            GetNumberOfContinuousStates = fmi3GetNumberOfContinuousStates(instance: fmi3Instance, n_states: *mut usize) -> fmi3Status => (me get_number_of_continuous_states);
             // ----- Co-Simulation
             EnterStepMode = fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status => (refuse);
             GetOutputDerivatives = fmi3GetOutputDerivatives(instance: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, n_values: usize) -> fmi3Status => (refuse);
@@ -105,22 +106,31 @@ macro_rules! fmi3_functions {
         $crate::core::layer::function_enum! { "Every function `fmi3Functions.h` declares."; $($variant = $name;)* }
     };
 
-    (@exports ($model:ty) $($variant:ident = $name:ident ( $($a:ident : $t:ty),* ) -> $ret:ty => $how:tt;)*) => {
+    (@exports ($model:ty, $flavour:ident) $($variant:ident = $name:ident ( $($a:ident : $t:ty),* ) -> $ret:ty => $how:tt;)*) => {
         $(
             #[unsafe(no_mangle)]
             #[allow(clippy::unused_unit, clippy::too_many_arguments, unused_variables)]
             pub unsafe extern "C" fn $name($($a: $t),*) -> $ret {
-                $crate::fmi3_functions!(@call $model, $variant, ($($a),*), $how)
+                $crate::fmi3_functions!(@call $model, $flavour, $variant, ($($a),*), $how)
             }
         )*
     };
 
-    (@call $model:ty, $variant:ident, ($($a:ident),*), (fwd $imp:ident)) => {
+    // Model Exchange functions: forwarded for a model that offers it, refused otherwise.
+    (@call $model:ty, me, $variant:ident, ($($a:ident),*), (me $imp:ident)) => {
+        // SAFETY: as below.
+        unsafe { $imp::<$model>($($a),*) }
+    };
+    (@call $model:ty, cs, $variant:ident, ($c:ident $(, $a:ident)*), (me $imp:ident)) => {
+        // SAFETY: as below; only the instance pointer is read.
+        unsafe { unsupported::<$model>($c, $crate::fmi3::Func::$variant) }
+    };
+    (@call $model:ty, $flavour:ident, $variant:ident, ($($a:ident),*), (fwd $imp:ident)) => {
         // SAFETY: the importer upholds the standard's pointer contracts, which is the
         // contract of every `abi` function.
         unsafe { $imp::<$model>($($a),*) }
     };
-    (@call $model:ty, $variant:ident, ($c:ident $(, $a:ident)*), (refuse)) => {
+    (@call $model:ty, $flavour:ident, $variant:ident, ($c:ident $(, $a:ident)*), (refuse)) => {
         // SAFETY: as above; only the instance pointer is read.
         unsafe { unsupported::<$model>($c, $crate::fmi3::Func::$variant) }
     };
@@ -128,13 +138,22 @@ macro_rules! fmi3_functions {
 
 fmi3_functions!(@each func ());
 
-/// Export model `$model` as the FMI 3.0 functions (Co-Simulation) of this `cdylib`.
+/// Export model `$model` as the FMI 3.0 functions of this `cdylib`: Co-Simulation, or with
+/// `ModelExchange` Co-Simulation and Model Exchange (every function of the header is exported
+/// either way; what is not offered answers `fmi3Error`).
 #[macro_export]
 macro_rules! export_fmi3 {
     ($model:ty) => {
         const _: () = {
             use $crate::fmi3::abi::*;
-    $crate::fmi3_functions!(@each exports ($model));
+    $crate::fmi3_functions!(@each exports ($model, cs));
+        };
+    };
+    ($model:ty, ModelExchange) => {
+        const _: () = {
+            use $crate::fmi3::abi::instantiate_model_exchange_offered as instantiate_model_exchange;
+            use $crate::fmi3::abi::*;
+    $crate::fmi3_functions!(@each exports ($model, me));
         };
     };
 }

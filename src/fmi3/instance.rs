@@ -215,10 +215,37 @@ impl<M: Model> Instance<M> {
     }
 
     /// Functions these FMUs do not offer: `fmi3Error` naming the capability that is missing.
+    /// A Model Exchange function of a Co-Simulation-only model is refused so in every live
+    /// state (its state table is that of an interface the model does not have).
     pub fn unsupported(&mut self, func: Func) -> CallResult {
-        self.check(func)?;
+        if !func.is_model_exchange() || self.phase() == crate::fmi3::Phase::Fatal {
+            self.check(func)?;
+        }
         let why = unsupported_reason(func);
         self.fail(func, Status::Error, format_args!("not supported: {why}"))
+    }
+}
+
+impl Func {
+    /// The functions of the Model Exchange interface (section 3.2 of FMI 3.0.2), with
+    /// `fmi3EnterEventMode` and `fmi3UpdateDiscreteStates`.
+    pub fn is_model_exchange(self) -> bool {
+        use Func::*;
+        matches!(
+            self,
+            EnterEventMode
+                | UpdateDiscreteStates
+                | EnterContinuousTimeMode
+                | CompletedIntegratorStep
+                | SetTime
+                | SetContinuousStates
+                | GetContinuousStateDerivatives
+                | GetEventIndicators
+                | GetContinuousStates
+                | GetNominalsOfContinuousStates
+                | GetNumberOfEventIndicators
+                | GetNumberOfContinuousStates
+        )
     }
 }
 
@@ -256,17 +283,8 @@ pub fn unsupported_reason(func: Func) -> &'static str {
         GetOutputDerivatives if FMI3.max_output_derivative_order == 0 => {
             "maxOutputDerivativeOrder is 0"
         }
-        EnterContinuousTimeMode
-        | CompletedIntegratorStep
-        | SetTime
-        | SetContinuousStates
-        | GetContinuousStateDerivatives
-        | GetEventIndicators
-        | GetContinuousStates
-        | GetNominalsOfContinuousStates
-        | GetNumberOfEventIndicators
-        | GetNumberOfContinuousStates => {
-            "Model Exchange: these FMUs implement Co-Simulation only (no <ModelExchange>)"
+        f if f.is_model_exchange() => {
+            "Model Exchange: this FMU implements Co-Simulation only (no <ModelExchange>)"
         }
         ActivateModelPartition => {
             "Scheduled Execution: these FMUs implement Co-Simulation only (no <ScheduledExecution>)"

@@ -171,6 +171,7 @@ fn fmu_states_round_trip_and_refuse_fmi2_bytes() {
         phase: crate::fmi2::Phase::StepComplete,
         outputs_stale: false,
         terminate_requested: false,
+        model_exchange: false,
         time: 0.0,
         last_successful_time: 0.0,
         start_time: 0.0,

@@ -32,6 +32,9 @@ impl Layer for Fmi3 {
     const GET_FMU_STATE: Func = Func::GetFMUState;
     const SET_FMU_STATE: Func = Func::SetFMUState;
     const DESERIALIZE_FMU_STATE: Func = Func::DeserializeFMUState;
+    const ME_INITIALIZED_NOTE: &'static str = ", in Event Mode (Model Exchange)";
+    const UPDATE_DISCRETE_STATES: Func = Func::UpdateDiscreteStates;
+    const GET_DERIVATIVES: Func = Func::GetContinuousStateDerivatives;
 
     crate::core::layer::layer_common!();
 }
@@ -46,15 +49,21 @@ pub enum Phase {
     Terminated = 3,
     /// After `fmi3Fatal` (a caught panic): only `fmi3FreeInstance` is accepted.
     Fatal = 4,
+    /// Model Exchange: Event Mode (after initialization and at every event).
+    EventMode = 5,
+    /// Model Exchange: Continuous-Time Mode (the importer integrates).
+    ContinuousTimeMode = 6,
 }
 
 impl Phase {
-    pub const ALL: [Phase; 5] = [
+    pub const ALL: [Phase; 7] = [
         Phase::Instantiated,
         Phase::InitializationMode,
         Phase::StepMode,
         Phase::Terminated,
         Phase::Fatal,
+        Phase::EventMode,
+        Phase::ContinuousTimeMode,
     ];
 
     pub fn name(self) -> &'static str {
@@ -64,6 +73,8 @@ impl Phase {
             Phase::StepMode => "Step Mode",
             Phase::Terminated => "Terminated",
             Phase::Fatal => "fatal (after fmi3Fatal)",
+            Phase::EventMode => "Event Mode",
+            Phase::ContinuousTimeMode => "Continuous-Time Mode",
         }
     }
 
@@ -92,19 +103,35 @@ crate::core::layer::phase_set!(Phase, u8);
 use Phase::*;
 
 /// The super state "FMU State Setable": every state of a live instance.
-const LIVE: Phases = Phases::of(&[Instantiated, InitializationMode, StepMode, Terminated]);
-const WITH_FATAL: Phases = Phases::of(&[
+const LIVE: Phases = Phases::of(&[
     Instantiated,
     InitializationMode,
     StepMode,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
-    Fatal,
 ]);
+const WITH_FATAL: Phases = Phases(LIVE.0 | Fatal.bit());
 /// Getters: Instantiated (start values), Initialization Mode, Step Mode, Terminated.
 const GETTERS: Phases = LIVE;
 /// Setters: Instantiated and Initialization Mode (non-constant variables with initial exact
 /// or approx, inputs), Step Mode (inputs, tunable parameters). Not in Terminated.
-const SETTERS: Phases = Phases::of(&[Instantiated, InitializationMode, StepMode]);
+/// Model Exchange: Event Mode (inputs, tunable parameters) and Continuous-Time Mode
+/// (continuous inputs only, checked by the instance).
+const SETTERS: Phases = Phases::of(&[
+    Instantiated,
+    InitializationMode,
+    StepMode,
+    EventMode,
+    ContinuousTimeMode,
+]);
+/// The ME evaluations (derivatives, event indicators, states, nominals).
+const ME_EVALUATE: Phases = Phases::of(&[
+    InitializationMode,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+]);
 
 impl Func {
     /// The phases this function may be called in (none for the functions without an
@@ -121,7 +148,20 @@ impl Func {
             SetDebugLogging | Reset => LIVE,
             EnterInitializationMode => Phases::of(&[Instantiated]),
             ExitInitializationMode => Phases::of(&[InitializationMode]),
-            Terminate | DoStep => Phases::of(&[StepMode]),
+            DoStep => Phases::of(&[StepMode]),
+            Terminate => Phases::of(&[StepMode, EventMode, ContinuousTimeMode]),
+            // Model Exchange (section 3.2 of FMI 3.0.2). A Co-Simulation instance never enters
+            // Event Mode or Continuous-Time Mode; in the states both share, the instance
+            // refuses an ME function naming its interface type.
+            EnterEventMode => Phases::of(&[ContinuousTimeMode]),
+            UpdateDiscreteStates | EnterContinuousTimeMode => Phases::of(&[EventMode]),
+            CompletedIntegratorStep | SetContinuousStates => Phases::of(&[ContinuousTimeMode]),
+            SetTime => Phases::of(&[EventMode, ContinuousTimeMode]),
+            GetContinuousStateDerivatives
+            | GetEventIndicators
+            | GetContinuousStates
+            | GetNominalsOfContinuousStates => ME_EVALUATE,
+            GetNumberOfEventIndicators | GetNumberOfContinuousStates => LIVE,
             GetFloat32 | GetFloat64 | GetInt8 | GetUInt8 | GetInt16 | GetUInt16 | GetInt32
             | GetUInt32 | GetInt64 | GetUInt64 | GetBoolean | GetString | GetBinary => GETTERS,
             SetFloat32 | SetFloat64 | SetInt8 | SetUInt8 | SetInt16 | SetUInt16 | SetInt32
@@ -134,8 +174,7 @@ impl Func {
             | DeserializeFMUState => LIVE,
             // Not offered (see `Instance::unsupported`): refused with the reason in every
             // live state.
-            EnterEventMode
-            | GetClock
+            GetClock
             | SetClock
             | GetNumberOfVariableDependencies
             | GetVariableDependencies
@@ -152,17 +191,6 @@ impl Func {
             | SetShiftDecimal
             | SetShiftFraction
             | EvaluateDiscreteStates
-            | UpdateDiscreteStates
-            | EnterContinuousTimeMode
-            | CompletedIntegratorStep
-            | SetTime
-            | SetContinuousStates
-            | GetContinuousStateDerivatives
-            | GetEventIndicators
-            | GetContinuousStates
-            | GetNominalsOfContinuousStates
-            | GetNumberOfEventIndicators
-            | GetNumberOfContinuousStates
             | EnterStepMode
             | GetOutputDerivatives
             | ActivateModelPartition => LIVE,

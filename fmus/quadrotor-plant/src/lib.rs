@@ -1,3 +1,3 @@
-//! The QuadrotorPlant FMU binary: the FMI 2.0 functions for the plant model.
+//! The QuadrotorPlant FMU binary: the FMI 2.0 functions (Co-Simulation and Model Exchange) for the plant model.
 #![allow(non_snake_case)]
-hoverload::export_fmi2!(hoverload::models::plant::QuadrotorPlant);
+hoverload::export_fmi2!(hoverload::models::plant::QuadrotorPlant, ModelExchange);

@@ -357,8 +357,9 @@ pub fn derivative_with(
     dy
 }
 
-/// Vertical acceleration the vehicle would have at rest (vz = 0) at time `t`.
-fn vertical_acceleration_at_rest(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> f64 {
+/// Vertical acceleration the vehicle would have at rest (vz = 0) at time `t` [m/s2]: the
+/// thrust lifts it off the ground where this is > 0.
+pub fn vertical_acceleration_at_rest(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> f64 {
     let mut rest = *y;
     rest[VZ] = 0.0;
     derivative(t, &rest, m, inp, p)[VZ]
@@ -594,4 +595,76 @@ pub fn vertical_acceleration_with(
     } else {
         derivative_with(rot, t, y, m, inp, p)[VZ]
     }
+}
+
+// ----- Model Exchange ------------------------------------------------------------------------
+//
+// The importer integrates [`derivative`] itself; the ground is a mode (resting or not) switched
+// at state events and the payload events are time events, so the mass is a discrete state that
+// changes only in Event Mode. The Co-Simulation step above integrates the same [`derivative`]
+// with RK4 and resolves the same events inside the step (payload events by splitting exactly,
+// the ground by stopping on it at the end of the sub-step that crosses it).
+
+/// The state derivative in the ground mode `on_ground`: resting, the vertical channel is held
+/// (z' = vz' = 0); x, y and the attitude move as in free flight, as in [`rk4_substep`].
+pub fn derivative_in_mode(
+    rot: &mut Rotations,
+    t: f64,
+    y: &State,
+    m: f64,
+    on_ground: bool,
+    inp: &Inputs,
+    p: &Params,
+) -> State {
+    let mut dy = derivative_with(rot, t, y, m, inp, p);
+    if on_ground {
+        dy[Z] = 0.0;
+        dy[VZ] = 0.0;
+    }
+    dy
+}
+
+/// The event indicators: `[ground gap, lift margin]`. Flying with the ground on, the gap is z
+/// (touch-down where it crosses 0); resting, the lift margin is the vertical acceleration at
+/// rest (lift-off where it crosses 0). The indicator of the other mode is a constant of the
+/// sign it has in that mode (1, -1), so it never crosses.
+pub fn event_indicators(
+    t: f64,
+    y: &State,
+    m: f64,
+    on_ground: bool,
+    inp: &Inputs,
+    p: &Params,
+) -> [f64; 2] {
+    if !p.ground {
+        [1.0, -1.0]
+    } else if on_ground {
+        [1.0, vertical_acceleration_at_rest(t, y, m, inp, p)]
+    } else {
+        [y[Z], -1.0]
+    }
+}
+
+/// The inelastic touch-down of an event: a state at or below the ground is put on it and a
+/// downward velocity stopped. Returns whether a state changed.
+pub fn touch_down(y: &mut State) -> bool {
+    let mut changed = false;
+    if y[Z] <= 0.0 {
+        if y[Z] < 0.0 {
+            y[Z] = 0.0;
+            changed = true;
+        }
+        if y[VZ] < 0.0 {
+            y[VZ] = 0.0;
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// The first payload event after `t` (later than the time tolerance), if any: the next time
+/// event of Model Exchange.
+pub fn next_event_after(t: f64, p: &Params) -> Option<f64> {
+    let (ev, n) = events(p);
+    ev[..n].iter().map(|e| e.0).find(|&te| te > t + tol(t))
 }

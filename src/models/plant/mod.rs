@@ -11,7 +11,7 @@ mod variables;
 
 use crate::core::model::{DefaultExperiment, ModelInfo, StepContext, StepOutcome};
 use crate::core::snapshot::{StateReader, StateWriter};
-use crate::core::{Model, Variable};
+use crate::core::{EventUpdate, MeDescription, Model, ModelExchange, Variable};
 use dynamics::{Inputs, Params, State};
 
 /// The outputs: the state at the model's time, with `az`, `mass` and `d` at that time.
@@ -35,6 +35,11 @@ pub struct Outputs {
     pub mass: f64,
     /// d(t) [N], `d_ext` included.
     pub d: f64,
+    /// The state derivatives (`der(x)`, ...; z' = vz' = 0 while resting) at the model's time.
+    pub der: dynamics::State,
+    /// The event indicators `ground_gap` [m] and `lift_margin` [m/s2] (see
+    /// [`dynamics::event_indicators`]).
+    pub indicators: [f64; 2],
 }
 
 /// Start values of the states (fixed parameters); x, y, the rates start at 0.
@@ -56,6 +61,18 @@ pub struct QuadrotorPlant {
     pub starts: Starts,
     /// Hidden: the state at the model's time (see [`dynamics`] for the layout).
     pub state: State,
+    /// Hidden, Model Exchange only: the discrete states.
+    pub me: Discrete,
+}
+
+/// The discrete states of Model Exchange (Co-Simulation resolves both inside its step).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Discrete {
+    /// m(t) [kg]: changed only at the payload (time) events.
+    pub mass: f64,
+    /// Resting on the ground (z = vz = 0 held): entered at a touch-down that the thrust cannot
+    /// lift, left when the lift margin turns positive (state events).
+    pub on_ground: bool,
 }
 
 impl QuadrotorPlant {
@@ -77,9 +94,19 @@ impl QuadrotorPlant {
         self.set_outputs_with(t, &mut dynamics::Rotations::default());
     }
 
-    /// [`QuadrotorPlant::set_outputs`] reusing the rotation matrix of the step just taken.
+    /// [`QuadrotorPlant::set_outputs`] reusing the rotation matrix of the step just taken: the
+    /// mass m(t) and the ground mode as the Co-Simulation step resolves them.
     fn set_outputs_with(&mut self, t: f64, rot: &mut dynamics::Rotations) {
+        let m = dynamics::mass(t, &self.params);
+        let rest = dynamics::resting(t, &self.state, m, &self.inputs, &self.params);
+        self.fill_outputs(t, m, rest, rot);
+    }
+
+    /// The outputs and the calculated locals from the state at `t` with mass `m` and the
+    /// ground mode `on_ground` (`az` is the derivative of vz: 0 while resting).
+    fn fill_outputs(&mut self, t: f64, m: f64, on_ground: bool, rot: &mut dynamics::Rotations) {
         let (y, p, inp) = (&self.state, &self.params, &self.inputs);
+        let der = dynamics::derivative_in_mode(rot, t, y, m, on_ground, inp, p);
         self.outputs = Outputs {
             x: y[dynamics::X],
             y: y[dynamics::Y],
@@ -87,15 +114,17 @@ impl QuadrotorPlant {
             vx: y[dynamics::VX],
             vy: y[dynamics::VY],
             vz: y[dynamics::VZ],
-            az: dynamics::vertical_acceleration_with(rot, t, y, inp, p),
+            az: der[dynamics::VZ],
             phi: y[dynamics::PHI],
             theta: y[dynamics::THETA],
             psi: y[dynamics::PSI],
             omega_x: y[dynamics::WX],
             omega_y: y[dynamics::WY],
             omega_z: y[dynamics::WZ],
-            mass: dynamics::mass(t, p),
+            mass: m,
             d: dynamics::disturbance(t, p, inp.d_ext),
+            der,
+            indicators: dynamics::event_indicators(t, y, m, on_ground, inp, p),
         };
     }
 }
@@ -104,8 +133,8 @@ impl Model for QuadrotorPlant {
     const INFO: ModelInfo = ModelInfo {
         model_identifier: "QuadrotorPlant",
         model_name: "QuadrotorPlant",
-        guid: "{70ca4c0f-9e60-4052-baf6-22e880ad8272}",
-        description: "Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; classical RK4 at a fixed internal step, split exactly at payload events",
+        guid: "{f1322227-5520-4388-95b7-09a54a359beb}",
+        description: "Rigid-body quadrotor with variable payload (eq. 1-2 of the LR-SMC paper, Table 1 drag), vertical disturbance, optional motor lag and ground contact; Co-Simulation: classical RK4 at a fixed internal step, split exactly at payload events; Model Exchange: the same equations for the importer's integrator, payload events as time events, the ground as state events",
         author: "Hoverload",
         version: env!("CARGO_PKG_VERSION"),
         default_experiment: DefaultExperiment {
@@ -146,6 +175,12 @@ impl Model for QuadrotorPlant {
 
     fn initialize(&mut self, time: f64, _ctx: &mut StepContext<'_>) {
         self.state = self.start_state();
+        let (inp, p) = (&self.inputs, &self.params);
+        let mass = dynamics::mass(time, p);
+        self.me = Discrete {
+            mass,
+            on_ground: dynamics::resting(time, &self.state, mass, inp, p),
+        };
         self.set_outputs(time);
     }
 
@@ -197,6 +232,8 @@ impl Model for QuadrotorPlant {
         for v in self.state {
             w.f64(v);
         }
+        w.f64(self.me.mass);
+        w.bool(self.me.on_ground);
     }
 
     fn read_hidden(&mut self, r: &mut StateReader<'_>) -> Result<(), String> {
@@ -210,8 +247,117 @@ impl Model for QuadrotorPlant {
                 ));
             }
         }
+        let mass = r.f64()?;
+        if !mass.is_finite() {
+            return Err(format!("hidden mass {mass} is not finite"));
+        }
+        let on_ground = r.u8()? != 0;
         self.state = y;
+        self.me = Discrete { mass, on_ground };
         Ok(())
+    }
+}
+
+/// The states in the order of [`dynamics::State`], each with its derivative variable.
+const STATES: [(&str, &str); dynamics::N] = [
+    ("x", "der(x)"),
+    ("y", "der(y)"),
+    ("z", "der(z)"),
+    ("vx", "der(vx)"),
+    ("vy", "der(vy)"),
+    ("vz", "der(vz)"),
+    ("phi", "der(phi)"),
+    ("theta", "der(theta)"),
+    ("psi", "der(psi)"),
+    ("omega_x", "der(omega_x)"),
+    ("omega_y", "der(omega_y)"),
+    ("omega_z", "der(omega_z)"),
+    ("thrust_actual", "der(thrust_actual)"),
+];
+
+/// Model Exchange: the importer integrates the same [`dynamics::derivative`] the
+/// Co-Simulation step integrates with RK4; the payload events are time events (the mass a
+/// discrete state), the ground a mode switched at state events.
+impl ModelExchange for QuadrotorPlant {
+    const ME: MeDescription = MeDescription {
+        states: &STATES,
+        event_indicators: &["ground_gap", "lift_margin"],
+        reinit: &["z", "vz"],
+    };
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.state);
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.state.copy_from_slice(x);
+    }
+
+    /// 1 for positions [m], velocities [m/s], angles [rad] and rates [rad/s]; the weight
+    /// m_start*g [N] (at least 1) for the thrust.
+    fn nominals(&self, out: &mut [f64]) {
+        out.fill(1.0);
+        out[dynamics::THRUST] = (self.params.m_start * self.params.g).abs().max(1.0);
+    }
+
+    fn derivatives(&self, time: f64, dx: &mut [f64]) {
+        let d = dynamics::derivative_in_mode(
+            &mut dynamics::Rotations::default(),
+            time,
+            &self.state,
+            self.me.mass,
+            self.me.on_ground,
+            &self.inputs,
+            &self.params,
+        );
+        dx.copy_from_slice(&d);
+    }
+
+    fn event_indicators(&self, time: f64, z: &mut [f64]) {
+        let (me, inp, p) = (&self.me, &self.inputs, &self.params);
+        z.copy_from_slice(&dynamics::event_indicators(
+            time,
+            &self.state,
+            me.mass,
+            me.on_ground,
+            inp,
+            p,
+        ));
+    }
+
+    fn refresh(&mut self, time: f64) {
+        let Discrete { mass, on_ground } = self.me;
+        self.fill_outputs(time, mass, on_ground, &mut dynamics::Rotations::default());
+    }
+
+    fn update_discrete_states(&mut self, time: f64, ctx: &mut StepContext<'_>) -> EventUpdate {
+        let mut update = EventUpdate::default();
+        let mass = dynamics::mass(time, &self.params);
+        if mass != self.me.mass {
+            ctx.event(format_args!(
+                "payload event at t = {time} s: mass {} kg -> {mass} kg",
+                self.me.mass
+            ));
+            self.me.mass = mass;
+        }
+        if self.params.ground {
+            if dynamics::touch_down(&mut self.state) {
+                update.values_changed = true;
+                ctx.event(format_args!("touch-down at t = {time} s"));
+            }
+            let rest = dynamics::resting(time, &self.state, mass, &self.inputs, &self.params);
+            if rest != self.me.on_ground {
+                self.me.on_ground = rest;
+                if rest {
+                    ctx.event(format_args!("resting on the ground from t = {time} s"));
+                } else {
+                    ctx.event(format_args!("lift-off at t = {time} s"));
+                }
+            }
+        }
+        update.next_event_time = dynamics::next_event_after(time, &self.params);
+        self.refresh(time);
+        update
     }
 }
 

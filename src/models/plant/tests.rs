@@ -1091,7 +1091,22 @@ fn table_matches_spec_section_3() {
     let ground = var("ground");
     assert_eq!(ground.causality, Causality::Parameter);
     assert!(matches!(ground.kind, Kind::Boolean { start: true, .. }));
-    assert_eq!(TABLE.len(), inputs.len() + outputs.len() + reals.len() + 1);
+    // Model Exchange: the lag state, the 13 state derivatives, the 2 event indicators.
+    let locals: Vec<&str> = TABLE
+        .iter()
+        .filter(|v| v.causality == Causality::Local)
+        .map(|v| v.name)
+        .collect();
+    let mut want = vec!["thrust_actual".to_owned()];
+    for (x, _) in <QuadrotorPlant as crate::core::ModelExchange>::ME.states {
+        want.push(format!("der({x})"));
+    }
+    want.extend(["ground_gap".to_owned(), "lift_margin".to_owned()]);
+    assert_eq!(locals, want);
+    assert_eq!(
+        TABLE.len(),
+        inputs.len() + outputs.len() + reals.len() + 1 + locals.len()
+    );
     // Fixed: what only matters at the start or describes the vehicle; tunable: the environment.
     for name in [
         "m_start",
@@ -1223,6 +1238,22 @@ fn every_accessor_reaches_its_own_field() {
         ("thrust_max", |m| m.params.thrust_max),
         ("motor_tau", |m| m.params.motor_tau),
         ("internal_step", |m| m.params.internal_step),
+        ("thrust_actual", |m| m.state[dynamics::THRUST]),
+        ("der(x)", |m| m.outputs.der[0]),
+        ("der(y)", |m| m.outputs.der[1]),
+        ("der(z)", |m| m.outputs.der[2]),
+        ("der(vx)", |m| m.outputs.der[3]),
+        ("der(vy)", |m| m.outputs.der[4]),
+        ("der(vz)", |m| m.outputs.der[5]),
+        ("der(phi)", |m| m.outputs.der[6]),
+        ("der(theta)", |m| m.outputs.der[7]),
+        ("der(psi)", |m| m.outputs.der[8]),
+        ("der(omega_x)", |m| m.outputs.der[9]),
+        ("der(omega_y)", |m| m.outputs.der[10]),
+        ("der(omega_z)", |m| m.outputs.der[11]),
+        ("der(thrust_actual)", |m| m.outputs.der[12]),
+        ("ground_gap", |m| m.outputs.indicators[0]),
+        ("lift_margin", |m| m.outputs.indicators[1]),
     ];
     let mut m = QuadrotorPlant::default();
     for (i, v) in TABLE.iter().enumerate() {
@@ -1260,12 +1291,14 @@ fn hidden_state_round_trips() {
     let mut w = StateWriter::new(Vec::new());
     s.m.write_hidden(&mut w);
     let bytes = w.into_inner();
-    assert_eq!(bytes.len(), 8 * dynamics::N);
+    // The state vector, then Model Exchange's discrete states (mass, resting on the ground).
+    assert_eq!(bytes.len(), 8 * dynamics::N + 8 + 1);
     let mut back = QuadrotorPlant::with_start_values();
     let mut r = StateReader::new(&bytes);
     back.read_hidden(&mut r).unwrap();
     assert_eq!(r.remaining(), 0);
     assert_eq!(back.state, s.m.state);
+    assert_eq!(back.me, s.m.me);
     for n in 0..bytes.len() {
         let mut r = StateReader::new(&bytes[..n]);
         assert!(
@@ -1278,6 +1311,8 @@ fn hidden_state_round_trips() {
     for i in 0..dynamics::N {
         w.f64(if i == dynamics::VZ { f64::NAN } else { 0.0 });
     }
+    w.f64(2.0);
+    w.bool(false);
     let bytes = w.into_inner();
     let why = QuadrotorPlant::default()
         .read_hidden(&mut StateReader::new(&bytes))

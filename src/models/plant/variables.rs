@@ -4,6 +4,7 @@
 #![forbid(unsafe_code)]
 
 use super::QuadrotorPlant as P;
+use super::dynamics;
 use crate::core::Variability::{Continuous, Fixed, Tunable};
 use crate::core::variables::numbered;
 use crate::core::{Causality, Kind, Variable as V};
@@ -467,5 +468,88 @@ pub static TABLE: &[V<P>] = &numbered::<P, _>([
         (1e-6, 1.0),
         "Longest RK4 sub-step: a communication step is split at payload events and each part into equal sub-steps no longer than this",
         |m| &mut m.params.internal_step,
+    ),
+    // ----- Model Exchange: the lag state, the state derivatives, the event indicators (after
+    // every Co-Simulation row, so those keep their value references)
+    V::real_local(
+        "thrust_actual",
+        "N",
+        "Thrust the rotors produce: the motor lag state (with motor_tau = 0 it is not lagged and equals the clamped command at the last step; as a Model Exchange state it then has derivative 0 and is unused)",
+        |m| &mut m.state[dynamics::THRUST],
+    ),
+    V::real_local("der(x)", "m/s", "Derivative of x: vx", |m| {
+        &mut m.outputs.der[0]
+    }),
+    V::real_local("der(y)", "m/s", "Derivative of y: vy", |m| {
+        &mut m.outputs.der[1]
+    }),
+    V::real_local(
+        "der(z)",
+        "m/s",
+        "Derivative of z: vz (0 while resting on the ground)",
+        |m| &mut m.outputs.der[2],
+    ),
+    V::real_local(
+        "der(vx)",
+        "m/s2",
+        "Derivative of vx: horizontal acceleration x",
+        |m| &mut m.outputs.der[3],
+    ),
+    V::real_local(
+        "der(vy)",
+        "m/s2",
+        "Derivative of vy: horizontal acceleration y",
+        |m| &mut m.outputs.der[4],
+    ),
+    V::real_local(
+        "der(vz)",
+        "m/s2",
+        "Derivative of vz: vertical acceleration (0 while resting on the ground)",
+        |m| &mut m.outputs.der[5],
+    ),
+    V::real_local("der(phi)", "rad/s", "Derivative of phi: omega_x", |m| {
+        &mut m.outputs.der[6]
+    }),
+    V::real_local("der(theta)", "rad/s", "Derivative of theta: omega_y", |m| {
+        &mut m.outputs.der[7]
+    }),
+    V::real_local("der(psi)", "rad/s", "Derivative of psi: omega_z", |m| {
+        &mut m.outputs.der[8]
+    }),
+    V::real_local(
+        "der(omega_x)",
+        "rad/s2",
+        "Derivative of omega_x (eq. 2)",
+        |m| &mut m.outputs.der[9],
+    ),
+    V::real_local(
+        "der(omega_y)",
+        "rad/s2",
+        "Derivative of omega_y (eq. 2)",
+        |m| &mut m.outputs.der[10],
+    ),
+    V::real_local(
+        "der(omega_z)",
+        "rad/s2",
+        "Derivative of omega_z (eq. 2)",
+        |m| &mut m.outputs.der[11],
+    ),
+    V::real_local(
+        "der(thrust_actual)",
+        "N/s",
+        "Derivative of thrust_actual: (clamped command - thrust_actual)/motor_tau (0 when motor_tau = 0)",
+        |m| &mut m.outputs.der[12],
+    ),
+    V::real_local(
+        "ground_gap",
+        "m",
+        "Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0",
+        |m| &mut m.outputs.indicators[0],
+    ),
+    V::real_local(
+        "lift_margin",
+        "m/s2",
+        "Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise",
+        |m| &mut m.outputs.indicators[1],
     ),
 ]);
