@@ -350,8 +350,49 @@ def fmi3_controller_seeds() -> dict[str, bytes]:
     return seeds
 
 
+# The Model Exchange harness (fuzz/src/me.rs): version byte, then opcodes % 20.
+ME_UNIT, ME_UPDATE, ME_SET_TIME, ME_SET_STATES, ME_GET, ME_SET_REAL, ME_ROUND_TRIP, ME_DO_STEP = (
+    0, 6, 8, 10, 13, 16, 17, 18)
+ME_NX, ME_NZ = 13, 2
+
+
+def me_small(x: int) -> bytes:
+    """A small real of the ME harness: x/4 (x an i8)."""
+    return bytes([2, x & 0xFF])
+
+
+def me_plant_seeds() -> dict[str, bytes]:
+    """Both versions: a life cycle into Continuous-Time Mode, an integration step by hand, the
+    event update, a state round trip (in memory and serialized), a drop onto the ground, and the
+    refusals (NULL and short arrays, NaN states, DoStep)."""
+    life = bytes([ME_UNIT, 0, ME_UNIT, 1, ME_UPDATE, ME_UNIT, 2])
+    states = bytes([ME_SET_STATES, 4]) + b"".join(me_small(x) for x in [0, 0, 4, 0, 0, -8] + [0] * 7)
+    step = (bytes([ME_SET_TIME]) + me_small(1) + states
+            + bytes([ME_GET, 1, 4, ME_GET, 2, 4, ME_GET, 0, 4, ME_GET, 3, 4, ME_UNIT, 6]))
+    event = bytes([ME_UNIT, 3, ME_UPDATE, ME_UNIT, 2])
+    trip = bytes([ME_ROUND_TRIP]) + b"".join(me_small(1) for _ in range(ME_NX)) + bytes([0])
+    trip_bytes = bytes([ME_ROUND_TRIP]) + b"".join(me_small(2) for _ in range(ME_NX)) + bytes([1])
+    bad = (bytes([ME_GET, 1, 0x84, ME_GET, 2, 0, ME_SET_STATES, 4, 1, 2]) + bytes(24)
+           + bytes([ME_DO_STEP]))
+    seeds = {}
+    for v, tag in ((0, "fmi2"), (1, "fmi3")):
+        seeds[f"{tag}-life"] = bytes([v]) + life + step + event + step
+        seeds[f"{tag}-states"] = bytes([v]) + life + step + trip + trip_bytes
+        seeds[f"{tag}-bad"] = bytes([v]) + life + bad
+        seeds[f"{tag}-params"] = (bytes([v, ME_SET_REAL, 20, 2, 8, ME_SET_REAL, 30, 2, 40]) + life
+                                  + bytes([ME_SET_REAL, 0, 2, 80]) + event)
+    return seeds
+
+
 def main() -> int:
     out = ROOT / "fuzz" / "corpus"
+    d = out / "me_plant"
+    d.mkdir(parents=True, exist_ok=True)
+    for old in d.glob("seed-*"):
+        old.unlink()
+    for name, b in me_plant_seeds().items():
+        (d / f"seed-{name}").write_bytes(b)
+    print(f"{d.relative_to(ROOT)}: {len(me_plant_seeds())} seeds")
     d = out / "fmi3_controller"
     d.mkdir(parents=True, exist_ok=True)
     for old in d.glob("seed-*"):

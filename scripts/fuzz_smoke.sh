@@ -29,7 +29,7 @@ rm -f fuzz-build.log
 echo "fuzz smoke: built the targets in $(( $(date +%s) - start )) s"
 
 status=0
-for t in fmi2_controller fmi2_plant fmi2_probe fmi3_controller; do
+for t in fmi2_controller fmi2_plant fmi2_probe fmi3_controller me_plant; do
     work=$(mktemp -d)
     log=$(mktemp)
     t0=$(date +%s)

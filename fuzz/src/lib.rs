@@ -32,6 +32,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 pub mod fmi3;
+pub mod me;
 
 use hoverload::core::{Kind, Model, Variable};
 use hoverload::fmi2::abi::{self, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate};
