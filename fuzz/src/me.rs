@@ -22,6 +22,8 @@
 //! The first byte picks the version (even: FMI 2.0, odd: FMI 3.0); then operations: an opcode
 //! byte (`% OPS`) and its operands; a missing byte reads as 0 and ends the sequence.
 
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::Cur;
 use hoverload::core::ModelExchange;
 use hoverload::fmi2::abi as a2;
@@ -140,7 +142,18 @@ impl<M: ModelExchange> Me<M> {
         ) = log2;
         let cb = Box::new(a2::fmi2CallbackFunctions {
             // SAFETY: called without variadic arguments (as the root harness does).
-            logger: Some(unsafe { std::mem::transmute(fixed) }),
+            logger: Some(unsafe {
+                std::mem::transmute::<
+                    unsafe extern "C" fn(
+                        *mut c_void,
+                        *const c_char,
+                        c_int,
+                        *const c_char,
+                        *const c_char,
+                    ),
+                    a2::fmi2CallbackLogger,
+                >(fixed)
+            }),
             allocate_memory: Some(cb_alloc),
             free_memory: Some(cb_free),
             step_finished: None,
