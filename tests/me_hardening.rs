@@ -875,3 +875,39 @@ fn cs_integrates_what_me_exposes() {
         }
     }
 }
+
+/// Finite states whose derivatives overflow (rates of 1e300 rad/s): the evaluation says
+/// Discard, and an FMU state taken then still serializes and deserializes (its calculated
+/// variables are kept as the instance held them).
+#[test]
+fn fmu_state_with_overflowing_derivatives_round_trips() {
+    for v in [V::Two, V::Three] {
+        let i = Inst::new(v);
+        i.to_continuous_time_mode();
+        let mut x = [0.0; NX];
+        x[9] = 1e300;
+        x[10] = 1e300;
+        assert_eq!(i.set_states(&x), OK);
+        assert_eq!(i.array("GetContinuousStateDerivatives", NX).0, DISCARD);
+        let _ = i.real("az"); // the outputs refreshed: der(omega_*) are inf now
+        let mut st = ptr::null_mut();
+        assert_eq!(i.get_state(&mut st), OK);
+        let mut d = ptr::null_mut();
+        let (bytes, back) = match &i {
+            Inst::Two(j) => {
+                let b = j.serialize(st);
+                (b.len(), j.deserialize(&b, &mut d))
+            }
+            Inst::Three(j) => {
+                let (s, b) = j.serialize(st);
+                assert_eq!(s, OK);
+                (b.len(), j.deserialize(&b, &mut d))
+            }
+        };
+        assert!(bytes > 0);
+        assert_eq!(back, OK, "{}", i.log_dump());
+        assert_eq!(i.free_state(&mut d), OK);
+        assert_eq!(i.set_state(st), OK);
+        assert_eq!(i.free_state(&mut st), OK);
+    }
+}

@@ -277,8 +277,14 @@ pub fn decode<M: Model, P: LayerPhase>(data: &[u8]) -> Result<Snapshot<M, P>, St
                 access, min, max, ..
             } => {
                 let x = r.f64()?;
-                let settable = v.causality != Causality::Output;
-                if !x.is_finite() || (settable && (x < *min || x > *max)) {
+                // The calculated variables (outputs, locals) of a Model Exchange instance follow
+                // the importer's states: a derivative can overflow for finite states (reported
+                // as Discard by the evaluation); they are kept as the instance held them.
+                // Otherwise every Real is finite, and inputs and parameters inside their range.
+                let calculated = matches!(v.causality, Causality::Output | Causality::Local);
+                let valid = (calculated && snap.model_exchange)
+                    || (x.is_finite() && (calculated || (*min <= x && x <= *max)));
+                if !valid {
                     return Err(format!("{}: {x} is not a valid value", v.name));
                 }
                 *access(&mut snap.model) = x;
