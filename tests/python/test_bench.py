@@ -28,9 +28,15 @@ def test_bench_command_prints_the_ratio(controller_fmu: Path, plant_fmu: Path) -
     assert proc.returncode == 0, proc.stderr
     assert "closed loop / floor" in proc.stdout
     assert "fmpy call floor (7 calls, Probe FMU)" in proc.stdout
+    assert "native closed loop / native floor" in proc.stdout  # cargo fmu build installed the native engine
+    assert "OMSimulator" in proc.stdout and "libcosim" in proc.stdout
 
 
 def test_format_result_reports_the_median_ratio() -> None:
     r = BenchResult(steps=100, floor=[Timing(1e-6, 1e-6), Timing(2e-6, 2e-6)], loop=[Timing(1.2e-6, 1.3e-6), Timing(2.4e-6, 2.4e-6)])
     assert [round(x, 6) for x in r.ratios] == [1.2, 1.2]
     assert "1.200x" in format_result(r) and "met" in format_result(r)
+    assert "native engine: not installed" in format_result(r)
+    r.native_loop, r.native_floor = [Timing(0.9e-6, 1e-6)] * 2, [Timing(0.5e-6, 0.5e-6)] * 2
+    text = format_result(r)
+    assert "native closed loop / native floor          1.800x" in text and "<= 1.5x (CPU time): MISSED" in text

@@ -14,7 +14,20 @@ both alike:
   stepping loop only, as the master reports it).
 
 The ratio closed loop / floor is what the harness and the two models add to the unavoidable cost
-of calling an FMU from Python seven times a step. The Probe FMU is packaged by
+of calling an FMU from Python seven times a step.
+
+The native engine (:mod:`hoverload.engines.native`) is measured in the same rounds, when its
+extension is installed:
+
+- **the native floor**: the two real FMUs' own tick costs: a tight Rust loop
+  (``hoverload_engine.Flight.floor``) making the same seven C calls per step through the same function
+  pointers on the same instances, the controller's z and vz fed from the plant and the plant's thrust
+  from the controller, nothing else (no row, record, noise, chunks, Python);
+- **the native closed loop**: S2 at 1 ms through :func:`~hoverload.master.fly` with
+  ``engine="native"``, timed as the fmpy closed loop.
+
+Native closed loop / native floor is what the native master adds to the FMUs' own work (target
+<= 1.5x); fmpy closed loop / native closed loop is the speed-up of the engine. The Probe FMU is packaged by
 ``cargo fmu probe-fmu`` (``target/fmu/test/Probe.fmu``, not shipped); the benchmark runs that
 command unless ``--probe-fmu`` names an archive. See BENCHMARKS.md.
 """
@@ -27,7 +40,7 @@ import platform
 import statistics
 import subprocess
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
 from typing import Sequence
@@ -36,7 +49,14 @@ from .fmi import FMUInstance
 from .master import CONTROLLER_INPUTS, CONTROLLER_REAL_OUTPUTS, PLANT_OUTPUTS, fixed_grid, fly
 from .scenarios import S2
 
-__all__ = ["PROBE_FMU", "BenchResult", "build_probe_fmu", "call_floor", "closed_loop", "run_bench", "format_result"]
+__all__ = ["PROBE_FMU", "BenchResult", "build_probe_fmu", "call_floor", "closed_loop", "native_floor", "run_bench",
+           "format_result", "PEERS"]
+
+PEERS = (("OSP libcosim", "18-25 us"), ("OMSimulator 3.0 (with its result file)", "~37 us"))
+"""Per-step wall time of the same S2 closed loop at 1 ms in the engines a user would pick instead,
+measured on this machine (issue 19); not re-measured by this bench."""
+NATIVE_OVER_FLOOR_MAX = 1.5
+"""Largest native closed loop / native floor (issue 19)."""
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 PROBE_FMU = REPO_ROOT / "target" / "fmu" / "test" / "Probe.fmu"
@@ -116,6 +136,7 @@ def closed_loop(
     duration: float | None = None,
     step: float = 1e-3,
     chunk: int = 500,
+    engine: str = "fmpy",
 ) -> tuple[Timing, int]:
     """Per-step time of S2 (LR-SMC) through :func:`fly` with both FMUs, and the step count.
 
@@ -129,11 +150,36 @@ def closed_loop(
 
     kwargs = {} if controller_fmu is None else {"controller_fmu": controller_fmu}
     run = fly(S2, "lrsmc", step=step, duration=duration, plant="fmu", plant_fmu=plant_fmu,  # type: ignore[arg-type]
-              progress=mark, progress_every=chunk, **kwargs)
+              progress=mark, progress_every=chunk, engine=engine, **kwargs)
     (c0, t0, k0), (c1, t1, k1) = marks[0], marks[-1]
     if k1 <= k0:
         raise ValueError(f"the run is too short to time: {run.record.size} steps, chunk {chunk}")
     return Timing((c1 - c0) / (k1 - k0), (t1 - t0) / (k1 - k0)), int(run.record.size)
+
+
+def native_floor(controller_fmu: str | PathLike[str] | None, plant_fmu: str | PathLike[str] | None,
+                 duration: float | None = None, step: float = 1e-3) -> Timing:
+    """Per-step time of the native floor (see the module docstring) over S2's steps, after S2's
+    initialisation of both FMUs by the native engine."""
+    from .engines.native import NativeRig
+    from .master import _plan, _Rows
+
+    plan = _plan(S2, "lrsmc", step, None, duration, None, None, None)
+    with NativeRig("fmu", controller_fmu, plant_fmu) as rig:
+        rig.start(_Rows(plan.n), plan)
+        c0, t0 = time.thread_time(), time.perf_counter()
+        rig.floor(0.0, step, plan.n)
+        return Timing((time.thread_time() - c0) / plan.n, (time.perf_counter() - t0) / plan.n)
+
+
+def _native_available() -> bool:
+    from .engines.native import NativeEngineMissing, extension
+
+    try:
+        extension()
+    except NativeEngineMissing:
+        return False
+    return True
 
 
 @dataclass
@@ -145,6 +191,9 @@ class BenchResult:
     steps: int
     floor: list[Timing]
     loop: list[Timing]
+    native_floor: list[Timing] = field(default_factory=list)
+    native_loop: list[Timing] = field(default_factory=list)
+    """Empty when the native engine is not installed."""
 
     @property
     def ratios(self) -> list[float]:
@@ -163,19 +212,25 @@ def run_bench(
     controller_fmu: str | PathLike[str] | None = None,
     plant_fmu: str | PathLike[str] | None = None,
 ) -> BenchResult:
-    """``rounds`` x (closed loop, floor), interleaved, after a warm-up of each; ``duration``
-    (default all of S2, 60 s) is flown per round, and the floor makes as many steps."""
+    """``rounds`` x (closed loop, floor; native closed loop, native floor), interleaved, after a
+    warm-up of each; ``duration`` (default all of S2, 60 s) is flown per round, and the floors make
+    as many steps."""
     probe = Path(probe_fmu) if probe_fmu is not None else build_probe_fmu()
+    native = _native_available()
     closed_loop(controller_fmu, plant_fmu, duration=1.0)  # warm-up (imports, caches)
     call_floor(probe, 1000)
-    floor: list[Timing] = []
-    loop: list[Timing] = []
-    steps = 0
+    if native:
+        closed_loop(controller_fmu, plant_fmu, duration=1.0, engine="native")
+        native_floor(controller_fmu, plant_fmu, duration=1.0)
+    r = BenchResult(steps=0, floor=[], loop=[])
     for _ in range(rounds):
-        per_step, steps = closed_loop(controller_fmu, plant_fmu, duration=duration)
-        loop.append(per_step)
-        floor.append(call_floor(probe, steps))
-    return BenchResult(steps=steps, floor=floor, loop=loop)
+        per_step, r.steps = closed_loop(controller_fmu, plant_fmu, duration=duration)
+        r.loop.append(per_step)
+        r.floor.append(call_floor(probe, r.steps))
+        if native:
+            r.native_loop.append(closed_loop(controller_fmu, plant_fmu, duration=duration, engine="native")[0])
+            r.native_floor.append(native_floor(controller_fmu, plant_fmu, duration=duration))
+    return r
 
 
 def _machine() -> str:
@@ -216,5 +271,24 @@ def format_result(r: BenchResult) -> str:
         f"                     {min(t.wall for t in r.loop) / min(t.wall for t in r.floor):.3f}x",
         f"  target closed loop / floor <= 1.3x (CPU time): {verdict};"
         f" floor per FMI call {statistics.median(floor_cpu) / CALLS_PER_STEP * 1e9:.0f} ns",
+    ]
+    if not r.native_loop:
+        lines.append("  native engine: not installed (`cargo fmu build` builds it); not measured")
+        return "\n".join(lines)
+    n_cpu = [t.cpu for t in r.native_loop]
+    nf_cpu = [t.cpu for t in r.native_floor]
+    over = [a / b for a, b in zip(n_cpu, nf_cpu)]
+    speedup = [a.cpu / b.cpu for a, b in zip(r.loop, r.native_loop)]
+    lines += [
+        f"  native floor (the two FMUs' own calls)     {us(nf_cpu)}   {us([t.wall for t in r.native_floor])}",
+        f"  closed loop S2, native engine              {us(n_cpu)}   {us([t.wall for t in r.native_loop])}",
+        f"  native closed loop / native floor          {ratio(over)}   "
+        f"{ratio([a.wall / b.wall for a, b in zip(r.native_loop, r.native_floor)])}",
+        f"  fmpy closed loop / native closed loop      {ratio(speedup)}   "
+        f"{ratio([a.wall / b.wall for a, b in zip(r.loop, r.native_loop)])}",
+        f"  target native closed loop / native floor <= {NATIVE_OVER_FLOOR_MAX}x (CPU time): "
+        f"{'met' if statistics.median(over) <= NATIVE_OVER_FLOOR_MAX else 'MISSED'}",
+        "  peers, the same S2 loop at 1 ms (issue 19, not measured here): "
+        + "; ".join(f"{name} {fig} per step" for name, fig in PEERS),
     ]
     return "\n".join(lines)

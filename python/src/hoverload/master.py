@@ -137,6 +137,8 @@ assert _CTRL_IN_AT == _PLANT_OUT_AT + PLANT_OUTPUTS.index("phi")
 assert tuple(n for n, _ in RECORD_FIELDS[_CTRL_OUT_AT : _CTRL_OUT_AT + 6]) == (*CONTROLLER_REAL_OUTPUTS, "saturated")
 
 _TIME_TOL = 1e-9
+_ROW_DTYPE = np.dtype([(n, np.float64) for n, _ in RECORD_FIELDS])
+"""One row of the master's buffer as a structured type (every column a double)."""
 
 
 class RunStopped(SimulationError):
@@ -151,7 +153,7 @@ def fixed_grid(duration: float, step: float) -> list[float]:
     n = int(round(duration / step))
     if n < 1 or abs(n * step - duration) > _TIME_TOL * max(1.0, duration):
         raise ValueError(f"duration {duration} is not a whole number of steps of {step}")
-    return [k * step for k in range(n + 1)]
+    return (np.arange(n + 1, dtype=np.float64) * step).tolist()  # k*step, one multiplication each
 
 
 def refined_grid(duration: float, step: float, fine_step: float, at: Iterable[float], span: float) -> list[float]:
@@ -333,6 +335,8 @@ class _Plan:
     nz: list[float]
     nv: list[float]
     label: str
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    """``ts``, ``hs``, ``z_ref``, ``nz``, ``nv`` as float64 arrays (the same values; the native engine's)."""
 
     @property
     def n(self) -> int:
@@ -363,18 +367,21 @@ def _plan(scenario: Scenario, lname: str, step: float, grid: Sequence[float] | N
     # Reference and measurement noise, per step, as Python floats (fast to index).
     changes = np.asarray([float(t) for t, _ in scenario.z_ref_steps])
     values = np.asarray([float(z) for _, z in scenario.z_ref_steps])
-    idx = np.searchsorted(changes - _TIME_TOL * np.maximum(1.0, np.abs(changes)), np.asarray(ts[:-1]), side="right") - 1
-    z_ref = values[np.clip(idx, 0, len(values) - 1)].tolist()
+    ts_a = np.asarray(ts, dtype=np.float64)
+    idx = np.searchsorted(changes - _TIME_TOL * np.maximum(1.0, np.abs(changes)), ts_a[:-1], side="right") - 1
+    z_ref_a = values[np.clip(idx, 0, len(values) - 1)]
     noise = scenario.noise
     if noise is not None:
         rng = np.random.default_rng(noise.seed)
-        nz = rng.normal(0.0, noise.sigma_z, n).tolist()
-        nv = rng.normal(0.0, noise.sigma_vz, n).tolist()
+        nz_a = rng.normal(0.0, noise.sigma_z, n)
+        nv_a = rng.normal(0.0, noise.sigma_vz, n)
     else:
-        nz = nv = [0.0] * n
+        nz_a = nv_a = np.zeros(n)
     label = f"{scenario.id}/{lname}{'/' + companion if companion else ''}/" + (
         "variable step" if fixed_step is None else f"{fixed_step * 1e3:g} ms")
-    return _Plan(ts, hs, fixed_step, cparams, pparams, z_ref, nz, nv, label)
+    hs_a = np.full(n, fixed_step) if fixed_step is not None else np.asarray(hs, dtype=np.float64)
+    arrays = {"ts": ts_a, "hs": hs_a, "z_ref": z_ref_a, "nz": nz_a, "nv": nv_a}
+    return _Plan(ts, hs, fixed_step, cparams, pparams, z_ref_a.tolist(), nz_a.tolist(), nv_a.tolist(), label, arrays)
 
 
 class _Rows:
@@ -390,15 +397,13 @@ class _Rows:
         self.buf = np.empty((n, width), dtype=np.float64)
         self.stride = 8 * width
 
-    def record(self, ts: list[float], hs: list[float], k: int) -> np.ndarray:
-        """The first ``k`` rows as a :data:`RECORD_DTYPE` record (time and step columns filled here)."""
+    def record(self, ts: Sequence[float] | np.ndarray, hs: Sequence[float] | np.ndarray, k: int) -> np.ndarray:
+        """The first ``k`` rows as a :data:`RECORD_DTYPE` record (time and step columns filled here;
+        ``saturated`` is ``value != 0.0``, numpy's cast of a float to bool)."""
         buf = self.buf[:k]
         buf[:, _COL["time"]] = ts[:k]
         buf[:, _COL["step"]] = hs[:k]
-        record = np.empty(k, dtype=RECORD_DTYPE)
-        for j, (name, _) in enumerate(RECORD_FIELDS):
-            record[name] = buf[:, j] != 0.0 if name == "saturated" else buf[:, j]
-        return record
+        return buf.view(_ROW_DTYPE).reshape(k).astype(RECORD_DTYPE)  # one pass over the rows
 
 
 def _start(rig: Rig, rows: _Rows, plan: _Plan) -> None:
@@ -501,14 +506,14 @@ def fly(
         fmu_log += [f"plant: {line}" for line in rig.plant.log_lines(min_status=1)]
     except SimulationError as error:
         k = getattr(error, "steps_flown", 0)
-        error.record = rows.record(plan.ts, plan.hs, k)  # type: ignore[attr-defined]
+        error.record = rows.record(plan.arrays["ts"], plan.arrays["hs"], k)  # type: ignore[attr-defined]
         error.time = plan.ts[min(k, plan.n - 1)]  # type: ignore[attr-defined]
         raise
     finally:
         if own:
             rig.close()
     return Run(
-        scenario=scenario, law=lname, step=plan.fixed_step, plant=rig.kind, record=rows.record(plan.ts, plan.hs, plan.n),
+        scenario=scenario, law=lname, step=plan.fixed_step, plant=rig.kind, record=rows.record(plan.arrays["ts"], plan.arrays["hs"], plan.n),
         wall_time=wall, plant_description=rig.plant.describe(), controller_fmu=rig.controller_fmu,
         controller_guid=rig.controller.guid, noise_seed=None if scenario.noise is None else scenario.noise.seed,
         companion=companion, controller_parameters=plan.cparams, plant_parameters=plan.pparams, fmu_log=fmu_log,

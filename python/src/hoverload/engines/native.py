@@ -344,11 +344,10 @@ class NativeRig:
         out = cols["ctrl_out"]
         ports = ((c.vr_in, cols["ctrl_in"]), (c.vr_real, out[: len(out) - nb]), (c.vr_bool, out[len(out) - nb :]),
                  (p.vr_in, cols["plant_in"]), (p.vr_real, cols["plant_out"]))
-        f64 = np.float64
+        a = plan.arrays
         self._flight = extension().Flight(
             len(RECORD_FIELDS), ports, (_COL["z"], _COL["vz"], _COL["z_meas"], _COL["vz_meas"], _COL["z_ref"]),
-            np.asarray(plan.ts, f64), np.asarray(plan.hs, f64), np.asarray(plan.z_ref, f64),
-            np.asarray(plan.nz, f64), np.asarray(plan.nv, f64))
+            a["ts"], a["hs"], a["z_ref"], a["nz"], a["nv"])
         self._flight.set_row(row.tolist())
 
     def loop(self, rows: _Rows, plan: _Plan, progress: ProgressCallback | None, every: int, watch: Watch | None) -> int:
@@ -356,6 +355,7 @@ class NativeRig:
         from ..master import _COL, RunStopped
 
         flight, ts, hs, n, buf = self._flight, plan.ts, plan.hs, plan.n, rows.buf
+        ts_a, hs_a = plan.arrays["ts"], plan.arrays["hs"]
         ctrl, plant = self.controller.fmu.fmu, self.plant.fmu.fmu
         i_t, i_h = _COL["time"], _COL["step"]
         for k0 in range(0, n, every):
@@ -371,8 +371,8 @@ class NativeRig:
             k = k1 - 1
             if watch is not None:
                 chunk = buf[k0 : k + 1]
-                chunk[:, i_t] = ts[k0 : k + 1]
-                chunk[:, i_h] = hs[k0 : k + 1]
+                chunk[:, i_t] = ts_a[k0 : k + 1]
+                chunk[:, i_h] = hs_a[k0 : k + 1]
                 if (reason := watch(chunk)) is not None:
                     stopped = RunStopped(f"{plan.label} stopped at tc = {ts[k]:.9g} s: {reason}")
                     stopped.steps_flown = k + 1  # type: ignore[attr-defined]
