@@ -126,8 +126,9 @@ impl BuildOptions {
 }
 
 /// `cargo fmu build`: set up `.venv` (the build tools come from it), compile the planned
-/// platforms and the native engine's extension (into `.venv`), package every FMU and the SSP. Writes `target/fmu/<id>.fmu` (FMI 2.0),
-/// `target/fmu/fmi3/<id>.fmu` (FMI 3.0) and `target/fmu/ClosedLoop.ssp`.
+/// platforms and the native engine's extension (into `.venv`), package every FMU and the SSPs. Writes
+/// `target/fmu/<id>.fmu` (FMI 2.0), `target/fmu/fmi3/<id>.fmu` (FMI 3.0), `target/fmu/ClosedLoop.ssp`
+/// and `ClosedLoopME.ssp`.
 pub fn build(root: &Path, opts: &BuildOptions) -> Result<(), String> {
     build_with(root, opts, compile::Extras::None)
 }
@@ -205,13 +206,14 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             .remove(id)
             .ok_or_else(|| format!("no FMI 2.0 archive of {id} for the SSP"))
     };
-    let ssp = ssp::archive(
-        take(AltitudeController::INFO.model_identifier)?,
-        take(QuadrotorPlant::INFO.model_identifier)?,
-    )?;
-    let path = assemble::out_dir(root, Fmi::V2).join("ClosedLoop.ssp");
-    std::fs::write(&path, ssp).map_err(|e| format!("{}: {e}", path.display()))?;
-    println!("wrote {}", path.display());
+    let controller = take(AltitudeController::INFO.model_identifier)?;
+    let plant = take(QuadrotorPlant::INFO.model_identifier)?;
+    for which in ssp::Loop::ALL {
+        let ssp = ssp::archive_of(which, controller.clone(), plant.clone())?;
+        let path = assemble::out_dir(root, Fmi::V2).join(which.file_name());
+        std::fs::write(&path, ssp).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
 

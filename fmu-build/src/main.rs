@@ -8,7 +8,7 @@ const USAGE: &str = "usage: cargo fmu <command>
 commands:
   build [OPTIONS]               set up .venv, build the FMUs in release and write
                                 target/fmu/<model>.fmu (FMI 2.0), target/fmu/fmi3/<model>.fmu
-                                (FMI 3.0) and target/fmu/ClosedLoop.ssp
+                                (FMI 3.0), target/fmu/ClosedLoop.ssp and ClosedLoopME.ssp
   describe                      regenerate modelDescription/[fmi3/]<model>.xml and the README's
                                 tables from the variable tables
   test [OPTIONS]                build, then run every test (Rust, lints, Python)

@@ -4,6 +4,14 @@
 //! scenario S2 (`resources/S2_controller.ssv`, `resources/S2_plant.ssv`), and the FMUs
 //! themselves under `resources/`.
 //!
+//! `target/fmu/ClosedLoopME.ssp` ([`Loop::ModelExchange`]) is the same loop with the plant's
+//! Model Exchange interface: the plant component (`implementation="ModelExchange"`, SSP's word
+//! for which interface of the FMU to use) sits in a sub-system `plant` whose connectors stand for
+//! its own, so the top-level connections are those of `ClosedLoop.ssp`; the sub-system carries
+//! OMSimulator's `oms:VariableStepSolver description="cvode"`, which makes it a strongly coupled
+//! system, the only place OMSimulator runs a Model Exchange FMU (it does not read
+//! `implementation`).
+//!
 //! Where each importer looks (read in their sources, see README "The closed loop as SSP"):
 //!
 //! - The parameters are bound on each `ssd:Component` (its `ssd:ParameterBindings` after its
@@ -127,17 +135,8 @@ fn units_element(x: &mut Xml, prefix: &str, used: &[&str]) {
     x.close(&format!("{prefix}:Units"));
 }
 
-fn component<M: Model>(x: &mut Xml, name: &str, connectors: &[&str]) {
-    let source = format!("resources/{}.fmu", M::INFO.model_identifier);
-    x.open(
-        "ssd:Component",
-        &[
-            ("name", name),
-            ("type", "application/x-fmu-sharedlibrary"),
-            ("source", &source),
-            ("description", M::INFO.model_name),
-        ],
-    );
+/// `ssd:Connectors` with the variables `connectors` of model `M`.
+fn connectors_element<M: Model>(x: &mut Xml, connectors: &[&str]) {
     x.open("ssd:Connectors", NONE);
     for c in connectors {
         let (kind, ty, unit) = connector_of::<M>(c);
@@ -150,16 +149,57 @@ fn component<M: Model>(x: &mut Xml, name: &str, connectors: &[&str]) {
         x.close("ssd:Connector");
     }
     x.close("ssd:Connectors");
+}
+
+/// An `ssd:Component` of model `M` called `name`, bound to S2's set of `role` (CONTROLLER or
+/// PLANT); `implementation`: SSP's choice of the FMU's interface (None: the importer's).
+fn component<M: Model>(
+    x: &mut Xml,
+    name: &str,
+    role: &str,
+    connectors: &[&str],
+    implementation: Option<&str>,
+) {
+    let source = format!("resources/{}.fmu", M::INFO.model_identifier);
+    let mut attrs = vec![
+        ("name", name),
+        ("type", "application/x-fmu-sharedlibrary"),
+        ("source", source.as_str()),
+        ("description", M::INFO.model_name),
+    ];
+    if let Some(i) = implementation {
+        attrs.push(("implementation", i));
+    }
+    x.open("ssd:Component", &attrs);
+    connectors_element::<M>(x, connectors);
     x.open("ssd:ParameterBindings", NONE);
     x.empty(
         "ssd:ParameterBinding",
         &[
             ("type", "application/x-ssp-parameter-set"),
-            ("source", &parameter_set_path(name)),
+            ("source", &parameter_set_path(role)),
         ],
     );
     x.close("ssd:ParameterBindings");
     x.close("ssd:Component");
+}
+
+fn connections_element(x: &mut Xml, connections: &[(&str, &str, &str, &str)]) {
+    x.open("ssd:Connections", NONE);
+    for (a, ac, b, bc) in connections {
+        // An empty element: the connector of the enclosing system (SSP 1.0).
+        let mut attrs = Vec::new();
+        if !a.is_empty() {
+            attrs.push(("startElement", *a));
+        }
+        attrs.push(("startConnector", *ac));
+        if !b.is_empty() {
+            attrs.push(("endElement", *b));
+        }
+        attrs.push(("endConnector", *bc));
+        x.empty("ssd:Connection", &attrs);
+    }
+    x.close("ssd:Connections");
 }
 
 /// Name of the parameter set of S2 for `component` in the archive.
@@ -199,14 +239,15 @@ fn oms_master_annotation(x: &mut Xml) {
 /// `oms:SimulationInformation` with the values OMSimulator itself defaults to (result file
 /// `<model>_res.mat`, logging every step, buffer of 10 steps; no signal filter: inputs and outputs
 /// are recorded), then libcosim's fixed-step algorithm at [`STEP_SIZE`].
-fn default_experiment_annotations(x: &mut Xml) {
+fn default_experiment_annotations(x: &mut Xml, model: &str) {
+    let result_file = format!("{model}_res.mat");
     x.open("ssd:Annotations", NONE);
     x.open("ssc:Annotation", &[("type", "org.openmodelica")]);
     x.open("oms:Annotations", NONE);
     x.empty(
         "oms:SimulationInformation",
         &[
-            ("resultFile", "ClosedLoop_res.mat"),
+            ("resultFile", result_file.as_str()),
             ("loggingInterval", "0"),
             ("bufferSize", "10"),
         ],
@@ -224,8 +265,104 @@ fn default_experiment_annotations(x: &mut Xml) {
     x.close("ssd:Annotations");
 }
 
-/// `SystemStructure.ssd`.
+/// The two closed loops the build ships as SSP.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Loop {
+    /// `ClosedLoop.ssp`: both FMUs through their Co-Simulation interface.
+    CoSimulation,
+    /// `ClosedLoopME.ssp`: the controller (Co-Simulation) and the plant's Model Exchange
+    /// interface, the plant in a strongly coupled sub-system [`ME_SYSTEM`] integrated by CVode.
+    ModelExchange,
+}
+
+impl Loop {
+    pub const ALL: [Loop; 2] = [Loop::CoSimulation, Loop::ModelExchange];
+
+    /// The model (and top system) name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Loop::CoSimulation => "ClosedLoop",
+            Loop::ModelExchange => "ClosedLoopME",
+        }
+    }
+
+    /// The file under `target/fmu/`.
+    pub fn file_name(self) -> String {
+        format!("{}.ssp", self.name())
+    }
+}
+
+/// `ClosedLoopME`: the sub-system holding the plant, whose connectors stand for the plant's to
+/// the rest of the loop (so [`CONNECTIONS`] hold as they are), and the component in it.
+pub const ME_SYSTEM: &str = PLANT;
+pub const ME_COMPONENT: &str = "quadrotor";
+
+/// OMSimulator's choice for the sub-system: strongly coupled (its Model Exchange FMUs), CVode
+/// with this relative tolerance, steps up to the communication step.
+pub const ME_RELATIVE_TOLERANCE: f64 = 1e-8;
+
+/// The sub-system of `ClosedLoopME`: its connectors are the plant's, connected through to the
+/// Model Exchange component; OMSimulator's `oms:VariableStepSolver` (CVode) last.
+fn me_subsystem(x: &mut Xml) {
+    x.open(
+        "ssd:System",
+        &[
+            ("name", ME_SYSTEM),
+            (
+                "description",
+                "QuadrotorPlant through its Model Exchange interface, integrated by the importer (CVode) between communication points",
+            ),
+        ],
+    );
+    connectors_element::<QuadrotorPlant>(x, PLANT_CONNECTORS);
+    x.open("ssd:Elements", NONE);
+    component::<QuadrotorPlant>(
+        x,
+        ME_COMPONENT,
+        PLANT,
+        PLANT_CONNECTORS,
+        Some("ModelExchange"),
+    );
+    x.close("ssd:Elements");
+    let through: Vec<(&str, &str, &str, &str)> = PLANT_CONNECTORS
+        .iter()
+        .map(|c| {
+            if connector_of::<QuadrotorPlant>(c).0 == "input" {
+                ("", *c, ME_COMPONENT, *c)
+            } else {
+                (ME_COMPONENT, *c, "", *c)
+            }
+        })
+        .collect();
+    connections_element(x, &through);
+    x.open("ssd:Annotations", NONE);
+    x.open("ssc:Annotation", &[("type", "org.openmodelica")]);
+    x.open("oms:Annotations", NONE);
+    x.open("oms:SimulationInformation", NONE);
+    x.empty(
+        "oms:VariableStepSolver",
+        &[
+            ("description", "cvode"),
+            ("relativeTolerance", &real(ME_RELATIVE_TOLERANCE)),
+            ("minimumStepSize", &real(1e-12)),
+            ("maximumStepSize", &real(STEP_SIZE)),
+            ("initialStepSize", &real(1e-6)),
+        ],
+    );
+    x.close("oms:SimulationInformation");
+    x.close("oms:Annotations");
+    x.close("ssc:Annotation");
+    x.close("ssd:Annotations");
+    x.close("ssd:System");
+}
+
+/// `SystemStructure.ssd` of `ClosedLoop.ssp`.
 pub fn system_structure() -> String {
+    system_structure_of(Loop::CoSimulation)
+}
+
+/// `SystemStructure.ssd` of either loop.
+pub fn system_structure_of(which: Loop) -> String {
     let mut x = Xml::new();
     let generation_tool = format!("Hoverload fmu-build {}", env!("CARGO_PKG_VERSION"));
     x.open(
@@ -237,37 +374,32 @@ pub fn system_structure() -> String {
             ("xmlns:oms", OMS),
             ("xmlns:osp", OSP),
             ("version", "1.0"),
-            ("name", "ClosedLoop"),
+            ("name", which.name()),
             ("generationTool", &generation_tool),
         ],
     );
+    let description = match which {
+        Loop::CoSimulation => {
+            "Quadrotor altitude loop: AltitudeController (LR-SMC) closing the loop around QuadrotorPlant, parameterised for scenario S2 (hover at 5 m, +1 kg at 20 s, -0.5 kg at 40 s)"
+        }
+        Loop::ModelExchange => {
+            "Quadrotor altitude loop: AltitudeController (LR-SMC, Co-Simulation) closing the loop around QuadrotorPlant as Model Exchange (in the sub-system plant, integrated by the importer), parameterised for scenario S2 (hover at 5 m, +1 kg at 20 s, -0.5 kg at 40 s)"
+        }
+    };
     x.open(
         "ssd:System",
-        &[(
-            "name",
-            "ClosedLoop",
-        ), (
-            "description",
-            "Quadrotor altitude loop: AltitudeController (LR-SMC) closing the loop around QuadrotorPlant, parameterised for scenario S2 (hover at 5 m, +1 kg at 20 s, -0.5 kg at 40 s)",
-        )],
+        &[("name", which.name()), ("description", description)],
     );
     x.open("ssd:Elements", NONE);
-    component::<AltitudeController>(&mut x, CONTROLLER, CONTROLLER_CONNECTORS);
-    component::<QuadrotorPlant>(&mut x, PLANT, PLANT_CONNECTORS);
-    x.close("ssd:Elements");
-    x.open("ssd:Connections", NONE);
-    for (a, ac, b, bc) in CONNECTIONS {
-        x.empty(
-            "ssd:Connection",
-            &[
-                ("startElement", a),
-                ("startConnector", ac),
-                ("endElement", b),
-                ("endConnector", bc),
-            ],
-        );
+    component::<AltitudeController>(&mut x, CONTROLLER, CONTROLLER, CONTROLLER_CONNECTORS, None);
+    match which {
+        Loop::CoSimulation => {
+            component::<QuadrotorPlant>(&mut x, PLANT, PLANT, PLANT_CONNECTORS, None)
+        }
+        Loop::ModelExchange => me_subsystem(&mut x),
     }
-    x.close("ssd:Connections");
+    x.close("ssd:Elements");
+    connections_element(&mut x, CONNECTIONS);
     oms_master_annotation(&mut x);
     x.close("ssd:System");
     let units = used_units(
@@ -281,7 +413,7 @@ pub fn system_structure() -> String {
         "ssd:DefaultExperiment",
         &[("startTime", "0"), ("stopTime", &real(STOP_TIME))],
     );
-    default_experiment_annotations(&mut x);
+    default_experiment_annotations(&mut x, which.name());
     x.close("ssd:DefaultExperiment");
     x.close("ssd:SystemStructureDescription");
     x.finish()
@@ -322,12 +454,21 @@ pub fn s2_parameter_set(component: &str) -> String {
     x.finish()
 }
 
-/// The SSP archive around the two FMU archives (reproducible like the FMUs).
+/// The SSP archive of `ClosedLoop.ssp` around the two FMU archives (reproducible like the FMUs).
 pub fn archive(controller_fmu: Vec<u8>, plant_fmu: Vec<u8>) -> Result<Vec<u8>, String> {
+    archive_of(Loop::CoSimulation, controller_fmu, plant_fmu)
+}
+
+/// The SSP archive of either loop (the same FMUs: the plant FMU carries both interfaces).
+pub fn archive_of(
+    which: Loop,
+    controller_fmu: Vec<u8>,
+    plant_fmu: Vec<u8>,
+) -> Result<Vec<u8>, String> {
     package::archive(vec![
         Entry {
             path: "SystemStructure.ssd".into(),
-            data: system_structure().into_bytes(),
+            data: system_structure_of(which).into_bytes(),
             executable: false,
         },
         Entry {

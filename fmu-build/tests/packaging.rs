@@ -216,13 +216,17 @@ fn figures_and_icon_are_the_same_bytes_every_time() {
 fn closed_loop_ssp_holds_the_shipped_fmus() {
     let root = commands::root();
     let fmu = |id: &str| std::fs::read(assemble::fmu_path(&root, Fmi::V2, id)).unwrap();
-    let expected =
-        fmu_build::ssp::archive(fmu("AltitudeController"), fmu("QuadrotorPlant")).unwrap();
-    let shipped = std::fs::read(assemble::out_dir(&root, Fmi::V2).join("ClosedLoop.ssp")).unwrap();
-    assert!(
-        shipped == expected,
-        "target/fmu/ClosedLoop.ssp is stale: run `cargo fmu build`"
-    );
+    for which in fmu_build::ssp::Loop::ALL {
+        let expected =
+            fmu_build::ssp::archive_of(which, fmu("AltitudeController"), fmu("QuadrotorPlant"))
+                .unwrap();
+        let name = which.file_name();
+        let shipped = std::fs::read(assemble::out_dir(&root, Fmi::V2).join(&name)).unwrap();
+        assert!(
+            shipped == expected,
+            "target/fmu/{name} is stale: run `cargo fmu build`"
+        );
+    }
     let ssd = fmu_build::ssp::system_structure();
     for (a, ac, b, bc) in fmu_build::ssp::CONNECTIONS {
         assert!(ssd.contains(&format!(

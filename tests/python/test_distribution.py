@@ -94,7 +94,9 @@ def test_fmpy_info_shows_descriptions_units_and_default_experiment(
     path = controller_fmu if which == "controller" else plant_fmu
     md = read_model_description(path)
     text = _fmpy_info(path)
-    assert _info_field(text, "FMI Type") == "Co-Simulation"
+    # The plant carries Model Exchange beside Co-Simulation (issue 18); the controller is CS only.
+    expected = "Co-Simulation" if which == "controller" else "Model Exchange, Co-Simulation"
+    assert _info_field(text, "FMI Type") == expected
     assert _info_field(text, "Description") == md.description
     assert len(md.description) > 40
     with zipfile.ZipFile(path) as z:
@@ -327,3 +329,50 @@ def test_ssp_simulation_against_gauss_seidel(runs) -> None:
         diff = np.max(np.abs(ssp[name][event] - gs[name][event]))
         print(f"event: |d {name}| {diff:.3e} <= 2 h max|d/dt| = {bound:.3e}")
         assert 0 < diff <= bound, name
+
+
+# ----- ClosedLoopME.ssp --------------------------------------------------------------------------
+
+SSP_ME = REPO_ROOT / "target" / "fmu" / "ClosedLoopME.ssp"
+
+
+def _s2_prefixed(ssp: Path, paths: dict[str, str]) -> ParameterSet:
+    """The components' S2 sets with names relative to the system (``paths``: role -> path)."""
+    s2 = ParameterSet(name="S2")
+    for role, path in paths.items():
+        for p in read_ssv(str(ssp), resource=f"resources/S2_{role}.ssv").parameters:
+            p.name = f"{path}.{p.name}"
+            s2.parameters.append(p)
+    return s2
+
+
+def test_me_ssp_wires_the_plants_model_exchange_interface(ssp: Path) -> None:
+    """ClosedLoopME.ssp validates against the SSP 1.0 schemas (read_ssd, read_ssv of its sets); its
+    plant is a sub-system holding the plant FMU's component with implementation="ModelExchange",
+    and that FMU has the interface. fmpy's simulate_ssp reads the nested system but flies only
+    Co-Simulation (it ignores `implementation`): with S2 passed it is ClosedLoop.ssp's run bit for
+    bit."""
+    if not SSP_ME.is_file():
+        pytest.fail(f"{SSP_ME} not found: run `cargo fmu build` first", pytrace=False)
+    ssd = read_ssd(str(SSP_ME))
+    kinds = {e.name: type(e).__name__ for e in ssd.system.elements}
+    assert kinds == {"controller": "Component", "plant": "System"}
+    (plant,) = [e for e in ssd.system.elements if e.name == "plant"]
+    (quadrotor,) = plant.elements
+    assert quadrotor.source == "resources/QuadrotorPlant.fmu"
+    with zipfile.ZipFile(SSP_ME) as z:
+        root = etree.fromstring(z.read("SystemStructure.ssd"))
+        fmu_bytes = z.read(quadrotor.source)
+    comp = root.find("ssd:System/ssd:Elements/ssd:System/ssd:Elements/ssd:Component", NS)
+    assert comp.get("implementation") == "ModelExchange"
+    assert fmu_bytes == (REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu").read_bytes()
+    md = read_model_description(str(REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu"))
+    assert md.modelExchange is not None, "the plant FMU has no Model Exchange interface"
+    stop = 0.3
+    cs = simulate_ssp(str(ssp), stop_time=stop, step_size=H,
+                      parameter_set=_s2_prefixed(ssp, {"controller": "controller", "plant": "plant"}))
+    me = simulate_ssp(str(SSP_ME), stop_time=stop, step_size=H,
+                      parameter_set=_s2_prefixed(SSP_ME, {"controller": "controller", "plant": "plant.quadrotor"}))
+    assert abs(cs["plant.z"][-1] - 5.0) < 0.01
+    for name in cs.dtype.names:
+        assert np.array_equal(cs[name], me[name]), name

@@ -301,6 +301,17 @@ def test_libcosim_ignores_a_binding_on_the_system(ssp: Path, tmp_path: Path) -> 
     assert _last(ssp, 0.2, "plant", ("z",))[0] == pytest.approx(5.0, abs=1e-3)
 
 
+def test_libcosim_does_not_read_closed_loop_me() -> None:
+    """ClosedLoopME.ssp's plant is a sub-system (OMSimulator's home of a Model Exchange FMU):
+    libcosim reads only components with a source (and has no Model Exchange master)."""
+    me = REPO_ROOT / "target" / "fmu" / "ClosedLoopME.ssp"
+    if not me.is_file():
+        pytest.fail(f"{me} not found: run `cargo fmu build` first", pytrace=False)
+    with pytest.raises(AssertionError):
+        CosimExecution.from_ssp_file(str(me))
+    assert "No such node (<xmlattr>.source)" in get_last_error_message()
+
+
 @pytest.mark.parametrize("model", ["AltitudeController", "QuadrotorPlant"])
 def test_libcosim_does_not_read_fmi3(model: str) -> None:
     """libcosim (0.0.6's engine) imports FMI 1.0 and 2.0 only: an FMI 3.0 FMU is refused when

@@ -1,6 +1,6 @@
 """Command line of the Hoverload harness.
 
-    python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python [--fmi 2|3] [--engine fmpy|native] --out DIR
+    python -m hoverload run S2 --law lrsmc --step 0.001 --plant fmu|python [--fmi 2|3] [--engine fmpy|native] [--plant-interface cs|me] --out DIR
     python -m hoverload report [--plant fmu|python] [--fmi 2|3] [--engine native|fmpy] [--out out]
     python -m hoverload demo ...            (alias of report, what `cargo fmu demo` runs)
     python -m hoverload bench [--rounds N] [--duration S]   (harness cost vs fmpy's call floor)
@@ -20,6 +20,9 @@ The plant is the ``QuadrotorPlant`` FMU (``--plant fmu``) or the pure-Python pla
 default of ``report``, ``demo`` and ``campaign``) or ``fmpy`` (the reference; the default of ``run``).
 ``--fmi 3`` flies the FMI 3.0 FMUs (``target/fmu/fmi3/``) instead of the FMI 2.0 ones
 (``target/fmu/``, the default ``--fmi 2``); the records are the same bit for bit.
+``run --plant-interface me`` flies the plant FMU's Model Exchange interface, integrated by CVode
+between the communication points (:mod:`hoverload.plant_me`; the default ``cs`` is its
+Co-Simulation interface).
 Errors (unknown scenario, missing FMU, FMI failure) are reported without a traceback.
 """
 
@@ -100,6 +103,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="WHO.NAME=VALUE",
                      help="override a parameter: controller.NAME=VALUE or plant.NAME=VALUE (repeatable)")
     run.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
+    run.add_argument("--plant-interface", choices=("cs", "me"), default="cs",
+                     help="the plant FMU's interface: cs (Co-Simulation, default) or me (Model Exchange "
+                          "integrated by CVode between the communication points; needs the plant FMU)")
     _common(run)
     engine_option(run, "fmpy")
     for name, helptext in (("report", "fly every scenario with both laws; write CSVs, figures, report.md/.html"),
@@ -221,17 +227,24 @@ def _cmd_run(args: argparse.Namespace) -> int:
     ctrl_over, plant_over = _overrides(args.overrides)
     plant = _choose_plant(args)
     _check_engine(args.engine, plant)
+    if args.plant_interface == "me" and plant != "fmu":
+        raise UsageError("--plant-interface me flies the plant FMU's Model Exchange interface: "
+                         "it needs the plant FMU (--plant fmu, `cargo fmu build`)")
+    if args.plant_interface == "me" and args.engine != "fmpy":
+        raise UsageError("--plant-interface me is flown by the fmpy engine (the plant under fmpy's CVode): "
+                         "use --engine fmpy")
     from .master import fly, write_run
     from .report.metrics import compute_metrics
     from .progress import Progress
 
     duration = sc.duration if args.duration is None else args.duration
     progress = Progress(int(round(duration / args.step)), enabled=not args.quiet)
-    progress.start_run(f"{sc.id} {args.law} {args.step * 1e3:g} ms")
+    progress.start_run(f"{sc.id} {args.law} {args.step * 1e3:g} ms" + (" (ME plant)" if args.plant_interface == "me" else ""))
     try:
         run = fly(sc, args.law, step=args.step, duration=args.duration, plant=plant, controller_fmu=args.fmu,
                   plant_fmu=args.plant_fmu, controller_parameters=ctrl_over,  # type: ignore[arg-type]
-                  plant_parameters=plant_over, progress=progress.update, engine=args.engine)  # type: ignore[arg-type]
+                  plant_parameters=plant_over, progress=progress.update, engine=args.engine,  # type: ignore[arg-type]
+                  plant_interface=args.plant_interface)
     finally:
         progress.close()
     csv = write_run(run, args.out)

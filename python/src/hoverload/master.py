@@ -1,7 +1,9 @@
 """Gauss-Seidel co-simulation master: the ``AltitudeController`` FMU against a plant.
 
 The plant is either the ``QuadrotorPlant`` FMU (``plant="fmu"``) or the pure-Python plant of
-:mod:`hoverload.plant` (``plant="python"``).  Controller and plant are :class:`~hoverload.components.Component`
+:mod:`hoverload.plant` (``plant="python"``); the FMU through its Co-Simulation interface
+(``plant_interface="cs"``) or its Model Exchange interface integrated by CVode between the
+communication points (``plant_interface="me"``, :mod:`hoverload.plant_me`).  Controller and plant are :class:`~hoverload.components.Component`
 objects with one stepping interface (:mod:`hoverload.components`); a :class:`Rig` holds the pair and can
 be kept open across runs (its FMU instances are then reused through ``fmi2Reset``).
 
@@ -75,6 +77,7 @@ __all__ = [
     "DEFAULT_CONTROLLER_FMU",
     "DEFAULT_PLANT_FMU",
     "PLANT_KINDS",
+    "PLANT_INTERFACES",
     "ControllerFMU",
     "PlantFMU",
     "PythonPlant",
@@ -99,6 +102,8 @@ DEFAULT_PLANT_FMU = REPO_ROOT / "target" / "fmu" / "QuadrotorPlant.fmu"
 """Where ``cargo fmu build`` writes the plant FMU."""
 PLANT_KINDS = ("fmu", "python")
 """The plants the master can fly: the QuadrotorPlant FMU or the pure-Python plant."""
+PLANT_INTERFACES = ("cs", "me")
+"""The plant FMU's interfaces the master can fly: Co-Simulation, or Model Exchange under CVode."""
 
 RECORD_FIELDS: tuple[tuple[str, str], ...] = (
     ("time", "communication point tc [s]"),
@@ -200,6 +205,8 @@ class Run:
     """The record (:data:`RECORD_DTYPE`), one row per communication point."""
     wall_time: float
     """Seconds spent in the stepping loop."""
+    plant_interface: str = "cs"
+    """The plant FMU's interface flown: ``"cs"`` or ``"me"`` (see :data:`PLANT_INTERFACES`)."""
     plant_description: str = ""
     controller_fmu: str = ""
     controller_guid: str = ""
@@ -234,9 +241,10 @@ class Run:
 
     @property
     def name(self) -> str:
-        """File-name stem: ``<scenario>_<law>[_<companion>]_<step>``."""
+        """File-name stem: ``<scenario>_<law>[_<companion>]_<step>[_me]``."""
         step = "var" if self.step is None else f"{self.step * 1e3:g}ms"
         parts = [self.scenario.id, self.law] + ([self.companion] if self.companion else []) + [step]
+        parts += ["me"] if self.plant_interface == "me" else []
         return "_".join(parts)
 
     def metadata(self) -> dict[str, Any]:
@@ -252,6 +260,7 @@ class Run:
             "duration": self.duration,
             "shortened": self.shortened,
             "plant": self.plant,
+            "plant_interface": self.plant_interface,
             "plant_description": self.plant_description,
             "controller_fmu": self.controller_fmu,
             "controller_guid": self.controller_guid,
@@ -289,14 +298,28 @@ class Rig:
         plant: str = "python",
         controller_fmu: str | PathLike[str] = DEFAULT_CONTROLLER_FMU,
         plant_fmu: str | PathLike[str] | None = None,
+        plant_interface: str = "cs",
     ) -> None:
         if plant not in PLANT_KINDS:
             raise ValueError(f"unknown plant {plant!r}; expected one of {', '.join(PLANT_KINDS)}")
+        if plant_interface not in PLANT_INTERFACES:
+            raise ValueError(f"unknown plant interface {plant_interface!r}; expected one of {', '.join(PLANT_INTERFACES)}")
+        if plant_interface == "me" and plant != "fmu":
+            raise ValueError("the Model Exchange interface is the plant FMU's: plant_interface='me' needs plant='fmu'")
         self.kind = plant
+        self.plant_interface = plant_interface
         self.controller_fmu = str(controller_fmu)
         self.controller = ControllerFMU(controller_fmu, input_order=_CTRL_IN_ORDER)
+        path = DEFAULT_PLANT_FMU if plant_fmu is None else plant_fmu
         try:
-            self.plant: Component = PythonPlant() if plant == "python" else PlantFMU(DEFAULT_PLANT_FMU if plant_fmu is None else plant_fmu)
+            if plant == "python":
+                self.plant: Component = PythonPlant()
+            elif plant_interface == "me":
+                from .plant_me import PlantME
+
+                self.plant = PlantME(path)
+            else:
+                self.plant = PlantFMU(path)
         except BaseException:
             self.controller.close()
             raise
@@ -477,15 +500,17 @@ def fly(
     rig: Any = None,
     watch: Watch | None = None,
     engine: str = "fmpy",
+    plant_interface: str = "cs",
 ) -> Run:
     """Fly ``scenario`` with one law; see the module docstring.
 
     ``grid`` (increasing communication points from 0) replaces ``step``; ``duration`` (default the
     scenario's) must then be its last point, or be a whole number of ``step``.  The overrides
     replace the scenario's parameters.  ``progress(done, total)`` and ``watch(rows)`` are called
-    every ``progress_every`` steps.  ``rig``: reuse these components (``plant``, ``controller_fmu``
-    and ``plant_fmu`` are then the rig's, and so is the engine).  ``engine``: ``"fmpy"`` (the
-    reference, default) or ``"native"`` (:mod:`hoverload.engines`; the same record bit for bit).
+    every ``progress_every`` steps.  ``rig``: reuse these components (``plant``, ``controller_fmu``,
+    ``plant_fmu`` and ``plant_interface`` are then the rig's, and so is the engine).  ``engine``:
+    ``"fmpy"`` (the reference, default) or ``"native"`` (:mod:`hoverload.engines`; the same record
+    bit for bit).  ``plant_interface``: ``"cs"`` or ``"me"`` (fmpy engine only).
     A failed or stopped run raises a
     :class:`SimulationError` whose ``record`` holds the rows flown and ``time`` the failing step.
     """
@@ -495,7 +520,7 @@ def fly(
     if rig is None:
         from .engines import open_rig
 
-        rig = open_rig(engine, plant, controller_fmu, plant_fmu)
+        rig = open_rig(engine, plant, controller_fmu, plant_fmu, plant_interface)
     rows = _Rows(plan.n)
     try:
         rig.start(rows, plan)
@@ -513,7 +538,8 @@ def fly(
         if own:
             rig.close()
     return Run(
-        scenario=scenario, law=lname, step=plan.fixed_step, plant=rig.kind, record=rows.record(plan.arrays["ts"], plan.arrays["hs"], plan.n),
+        scenario=scenario, law=lname, step=plan.fixed_step, plant=rig.kind, plant_interface=getattr(rig, "plant_interface", "cs"),
+        record=rows.record(plan.arrays["ts"], plan.arrays["hs"], plan.n),
         wall_time=wall, plant_description=rig.plant.describe(), controller_fmu=rig.controller_fmu,
         controller_guid=rig.controller.guid, noise_seed=None if scenario.noise is None else scenario.noise.seed,
         companion=companion, controller_parameters=plan.cparams, plant_parameters=plan.pparams, fmu_log=fmu_log,

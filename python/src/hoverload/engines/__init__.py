@@ -41,13 +41,18 @@ def check_engine(engine: str, plant: str = "fmu") -> None:
 
 
 def open_rig(engine: str, plant: str, controller_fmu: str | PathLike[str] | None = None,
-             plant_fmu: str | PathLike[str] | None = None) -> Any:
-    """A rig of ``engine`` (see the module docstring)."""
+             plant_fmu: str | PathLike[str] | None = None, plant_interface: str = "cs") -> Any:
+    """A rig of ``engine`` (see the module docstring); ``plant_interface="me"`` (the plant FMU's
+    Model Exchange interface under fmpy's CVode, :mod:`hoverload.plant_me`) is the fmpy engine's."""
     check_engine(engine, plant)
     if engine == "native":
+        if plant_interface != "cs":
+            raise ValueError("the native engine flies the plant FMU's Co-Simulation interface only; "
+                             "the Model Exchange plant is flown by the fmpy engine: use --engine fmpy")
         from .native import NativeRig
 
         return NativeRig(plant, controller_fmu, plant_fmu)
     from ..master import DEFAULT_CONTROLLER_FMU, Rig
 
-    return Rig(plant, DEFAULT_CONTROLLER_FMU if controller_fmu is None else controller_fmu, plant_fmu)
+    return Rig(plant, DEFAULT_CONTROLLER_FMU if controller_fmu is None else controller_fmu, plant_fmu,
+               plant_interface)

@@ -11,6 +11,8 @@ communication steps (``Scenario.steps``: 1 ms, and 10 ms where the sampling matt
 - ``E2_drift_<step>.png``: E2's m_hat, d_hat and rms e against time for both regressors and the
   super-twisting run (:mod:`hoverload.report.estimator`, which also writes the "v1 beside v2" and
   "estimator drift" sections);
+- ``<scenario>_me_1ms.png``: S2 and E1 with the plant FMU's Model Exchange interface beside the
+  Co-Simulation runs (:mod:`hoverload.report.me`, which also writes that section);
 - ``report.md`` (figures linked) and ``report.html`` (self-contained, figures as data URIs), with
   the claims table, a metrics table per scenario and the run table with the step rates.
 
@@ -35,6 +37,7 @@ import numpy as np
 from . import claims as C
 from . import estimator as ER
 from . import metrics as M
+from . import me as RM
 from ..master import Run
 from .pool import TaskError
 from .tasks import ReportOptions, RunSpec, execute, figure_plan, plan
@@ -244,7 +247,8 @@ def _observations(runs: Sequence[Run], ms: dict[int, M.RunMetrics]) -> list[str]
 
 def _document(report_runs: Sequence[Run], ms: dict[int, M.RunMetrics], claims: Sequence[C.ClaimResult],
               figures: dict[tuple[str, str], Path], options: ReportOptions, plant_description: str,
-              wall_time: float, estimator_blocks: Sequence[Block] = ()) -> list[Block]:
+              wall_time: float, estimator_blocks: Sequence[Block] = (), me_blocks: Sequence[Block] = (),
+              me_runs: Sequence[Run] = ()) -> list[Block]:
     total = sum(r.record.size for r in report_runs)
     loop = sum(r.wall_time for r in report_runs)
     guid = report_runs[0].controller_guid if report_runs else ""
@@ -270,10 +274,12 @@ def _document(report_runs: Sequence[Run], ms: dict[int, M.RunMetrics], claims: S
         if sc_runs:
             blocks += _scenario_blocks(sc, sc_runs, ms, figures)
     blocks += list(estimator_blocks)
+    blocks += list(me_blocks)
     blocks.append(("h", 2, "Runs"))
-    rows = [[r.scenario.id, _law_cell(r), r.step_label, f"{r.duration:g} s", str(r.record.size),
+    rows = [[r.scenario.id, _law_cell(r) + (" (ME plant)" if r.plant_interface == "me" else ""), r.step_label,
+             f"{r.duration:g} s", str(r.record.size),
              f"{r.wall_time:.2f} s", f"{r.steps_per_second / 1e3:.1f}k", str(r.noise_seed) if r.noise_seed is not None else "-",
-             str(len(r.fmu_log))] for r in report_runs]
+             str(len(r.fmu_log))] for r in [*report_runs, *me_runs]]
     blocks.append(("table", ["scenario", "law", "step", "flown", "steps", "loop time", "steps/s", "noise seed",
                              "FMU warnings"], rows))
     blocks.append(("p", f"{total} steps in {loop:.1f} s of stepping loops ({total / loop / 1e3 if loop > 0 else 0:.1f}k "
@@ -396,18 +402,24 @@ def make_report(options: ReportOptions) -> Report:
         raise ValueError("nothing to fly: no scenario has one of the requested steps")
     figure_specs = figure_plan(specs, options)
     flown = execute(specs, figure_specs, options)
-    runs = [f.run for f in flown]
+    runs = [f.run for f in flown if f.run.plant_interface == "cs"]
+    me_runs = [f.run for f in flown if f.run.plant_interface == "me"]
     ms = {id(f.run): f.metrics for f in flown}
     plant_description = next((r.plant_description for r in runs if r.plant_description), "")
     figures = {(f.scenario.id, f"{f.step * 1e3:g} ms"): f.path for f in figure_specs if f.labels is None}
     drift_figures = {f.step: f.path for f in figure_specs if f.labels is not None}
     estimator_blocks = ER.v1_blocks(runs, ms, figures) + ER.drift_blocks(runs, ms, drift_figures)
     claims = C.evaluate_claims(runs, ms)
+    pairs = [(next(r for r in runs if (r.scenario.id, r.law, r.step, r.companion) == (m.scenario.id, m.law, m.step, None)), m)
+             for m in me_runs]
+    me_blocks = RM.me_blocks(pairs, ms, out)
+    me_figures = [out / f"{cs.scenario.id}_me_{cs.step * 1e3:g}ms.png" for cs, _ in pairs]
     wall = _time.perf_counter() - t_start
-    blocks = _document(runs, ms, claims, figures, options, plant_description, wall, estimator_blocks)
+    blocks = _document(runs, ms, claims, figures, options, plant_description, wall, estimator_blocks, me_blocks,
+                       me_runs)
     md_path = out / "report.md"
     html_path = out / "report.html"
     md_path.write_text(render_markdown(blocks), encoding="utf-8")
     html_path.write_text(render_html(blocks, out), encoding="utf-8")
-    return Report(options, runs, ms, claims, list(figures.values()) + list(drift_figures.values()), md_path,
+    return Report(options, runs, ms, claims, list(figures.values()) + list(drift_figures.values()) + me_figures, md_path,
                   html_path, _time.perf_counter() - t_start, plant_description)

@@ -18,6 +18,7 @@ from typing import Any, Callable, Sequence
 
 from . import estimator as ER
 from . import metrics as M
+from . import me as RM
 from ..master import DEFAULT_CONTROLLER_FMU, Run, fly, write_run
 from ..progress import Progress
 from .figures import RunCurves, plot_drift, plot_scenario, run_curves
@@ -55,10 +56,19 @@ class RunSpec:
     step: float
     duration: float
     companion: Companion | None = None
+    plant_interface: str = "cs"
+    """``"me"``: flown with the plant FMU's Model Exchange interface (:mod:`hoverload.report.me`)."""
 
     @property
     def steps(self) -> int:
         return int(round(self.duration / self.step))
+
+    @property
+    def cost(self) -> float:
+        """What orders the runs in the pool, longest first: the steps, and the ME runs ahead of
+        every CS run (a step of the plant under CVode costs more than E2's 600,000 CS steps do
+        per step many times over: E1 with the ME plant is about 25 s of CPU, README)."""
+        return self.steps * (RM.ME_COST if self.plant_interface == "me" else 1.0)
 
     @property
     def companion_name(self) -> str | None:
@@ -66,7 +76,8 @@ class RunSpec:
 
     @property
     def label(self) -> str:
-        return f"{self.scenario.id} {self.law}{' ' + self.companion.name if self.companion else ''} {self.step * 1e3:g} ms"
+        return (f"{self.scenario.id} {self.law}{' ' + self.companion.name if self.companion else ''} {self.step * 1e3:g} ms"
+                + (" (ME plant)" if self.plant_interface == "me" else ""))
 
 
 def _duration(sc: Scenario, steps: Sequence[float], max_duration: float | None) -> float:
@@ -93,6 +104,10 @@ def plan(options: ReportOptions) -> list[RunSpec]:
             for comp in sc.companions:
                 for law in comp.laws:
                     specs.append(RunSpec(sc, law, h, duration, comp))
+    if RM.me_wanted(options):
+        specs += [RunSpec(s.scenario, s.law, s.step, s.duration, plant_interface="me") for s in list(specs)
+                  if s.scenario.id in RM.ME_SCENARIOS and s.law == RM.ME_LAW and s.companion is None
+                  and abs(s.step - RM.ME_STEP) < 1e-12]
     return specs
 
 
@@ -114,7 +129,8 @@ def figure_plan(specs: Sequence[RunSpec], options: ReportOptions) -> list[Figure
     figures = []
     for sc in options.scenarios:
         for h in sorted({s.step for s in specs if s.scenario.id == sc.id}):
-            members = tuple(i for i, s in enumerate(specs) if s.scenario.id == sc.id and s.step == h)
+            members = tuple(i for i, s in enumerate(specs)
+                            if s.scenario.id == sc.id and s.step == h and s.plant_interface == "cs")
             figures.append(FigureSpec(sc, h, out / f"{sc.id}_{h * 1e3:g}ms.png", members))
     for h in sorted({s.step for s in specs if s.scenario.drift_times}):
         pairs = ER.drift_pairs(specs, h, companion=lambda s: s.companion_name)
@@ -140,7 +156,8 @@ def fly_spec(spec: RunSpec, options: ReportOptions, progress: Callable[[int, int
     run = fly(spec.scenario, spec.law, step=spec.step, duration=spec.duration, plant=options.plant,
               controller_fmu=options.controller_fmu, plant_fmu=options.plant_fmu,
               controller_parameters=spec.companion.controller if spec.companion else None,
-              companion=spec.companion_name, progress=progress, engine=options.engine)
+              companion=spec.companion_name, progress=progress,
+              engine="fmpy" if spec.plant_interface == "me" else options.engine, plant_interface=spec.plant_interface)
     metrics = M.compute_metrics(run.record, spec.scenario, run.duration)
     if options.write_csv:
         write_run(run, options.out)
@@ -170,8 +187,8 @@ def execute(specs: Sequence[RunSpec], figures: Sequence[FigureSpec], options: Re
 
     try:
         with TaskPool(jobs, on_progress) as pool:
-            for i in sorted(range(len(specs)), key=lambda i: -specs[i].steps):
-                pool.submit(("run", i), specs[i].label, fly_spec, specs[i], options, priority=-specs[i].steps)
+            for i in sorted(range(len(specs)), key=lambda i: -specs[i].cost):
+                pool.submit(("run", i), specs[i].label, fly_spec, specs[i], options, priority=-specs[i].cost)
             for key, result in pool.results():
                 if key[0] == "run":
                     flown[key[1]] = result
