@@ -288,6 +288,8 @@ class NativeRig:
     ``fmi2Reset``)."""
 
     engine = "native"
+    plant_interface = "cs"
+    """The plant FMU's interface it flies: Co-Simulation only (Model Exchange is the fmpy engine's)."""
 
     def __init__(self, plant: str = "fmu", controller_fmu: str | PathLike[str] | None = None,
                  plant_fmu: str | PathLike[str] | None = None) -> None:
