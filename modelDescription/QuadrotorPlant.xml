@@ -257,10 +257,10 @@
     <ScalarVariable name="der(thrust_actual)" valueReference="66" description="Derivative of thrust_actual: (clamped command - thrust_actual)/motor_tau (0 when motor_tau = 0)" causality="local" variability="continuous">
       <Real unit="N/s" derivative="54"/>
     </ScalarVariable>
-    <ScalarVariable name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0" causality="local" variability="continuous">
+    <ScalarVariable name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z + 1e-9 m while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0 (the event puts it on z = 0)" causality="local" variability="continuous">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous">
+    <ScalarVariable name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest minus 1e-9 m/s2 (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous">
       <Real unit="m/s2"/>
     </ScalarVariable>
   </ModelVariables>

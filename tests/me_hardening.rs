@@ -911,3 +911,45 @@ fn fmu_state_with_overflowing_derivatives_round_trips() {
         assert_eq!(i.free_state(&mut st), OK);
     }
 }
+
+/// The FMU Compliance Checker's importer (explicit Euler, a crossing only where
+/// z * z_prev < 0, z_prev taken at the last event): lifted off by a thrust of 30 N from rest,
+/// then the thrust cut at 1 s, the vehicle lands and stays. (Without the indicators' offsets
+/// the ground gap is exactly 0 after the lift-off and this importer misses the touch-down.)
+#[test]
+fn strict_sign_importer_sees_lift_off_and_touch_down() {
+    for v in [V::Two, V::Three] {
+        let i = Inst::new(v);
+        i.to_continuous_time_mode();
+        let dt = 1e-3;
+        let (_, mut x) = i.array("GetContinuousStates", NX);
+        let (_, mut z_prev) = i.array("GetEventIndicators", NZ);
+        let (mut events, mut z_min) = (0, 0.0f64);
+        for k in 1..=4000 {
+            let t = k as f64 * dt;
+            assert_eq!(i.set_real("thrust", if t <= 1.0 { 30.0 } else { 0.0 }), OK);
+            let (s, dx) = i.array("GetContinuousStateDerivatives", NX);
+            assert_eq!(s, OK);
+            for j in 0..NX {
+                x[j] += dt * dx[j];
+            }
+            assert_eq!(i.set_time(t), OK);
+            assert_eq!(i.set_states(&x), OK);
+            let (_, z) = i.array("GetEventIndicators", NZ);
+            assert_eq!(i.completed(), OK);
+            if z.iter().zip(&z_prev).any(|(a, b)| a * b < 0.0) {
+                events += 1;
+                assert_eq!(i.unit("EnterEventMode"), OK);
+                assert_eq!(i.update().0, OK);
+                x = i.array("GetContinuousStates", NX).1;
+                z_prev = i.array("GetEventIndicators", NZ).1;
+                assert_eq!(i.unit("EnterContinuousTimeMode"), OK);
+            }
+            z_min = z_min.min(x[2]);
+        }
+        assert!(events >= 2, "lift-off and touch-down: {events} events");
+        assert_eq!((x[2], x[5]), (0.0, 0.0), "not resting at the end");
+        // Euler overshoots the ground by at most one step: |vz| dt <= sqrt(2 g 4 m) * 1 ms.
+        assert!(z_min > -0.009, "fell {z_min} m through the ground");
+    }
+}

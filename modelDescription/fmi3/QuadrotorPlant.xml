@@ -124,8 +124,8 @@
     <Float64 name="der(omega_y)" valueReference="64" description="Derivative of omega_y (eq. 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="16"/>
     <Float64 name="der(omega_z)" valueReference="65" description="Derivative of omega_z (eq. 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="17"/>
     <Float64 name="der(thrust_actual)" valueReference="66" description="Derivative of thrust_actual: (clamped command - thrust_actual)/motor_tau (0 when motor_tau = 0)" causality="local" variability="continuous" initial="calculated" unit="N/s" derivative="53"/>
-    <Float64 name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0" causality="local" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="ground_gap" valueReference="67" description="Event indicator of the touch-down (Model Exchange): z + 1e-9 m while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0 (the event puts it on z = 0)" causality="local" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="lift_margin" valueReference="68" description="Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest minus 1e-9 m/s2 (lift-off where it crosses 0), -1 otherwise" causality="local" variability="continuous" initial="calculated" unit="m/s2"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="5"/>

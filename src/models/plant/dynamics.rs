@@ -624,10 +624,20 @@ pub fn derivative_in_mode(
     dy
 }
 
-/// The event indicators: `[ground gap, lift margin]`. Flying with the ground on, the gap is z
-/// (touch-down where it crosses 0); resting, the lift margin is the vertical acceleration at
-/// rest (lift-off where it crosses 0). The indicator of the other mode is a constant of the
-/// sign it has in that mode (1, -1), so it never crosses.
+/// The ground gap's offset [m]: flying, the gap is z + this, so that it is never exactly 0
+/// right after a lift-off (at z = 0): an importer that detects a crossing as z*z_prev < 0
+/// (the FMU Compliance Checker) would otherwise miss the next touch-down. The touch-down is
+/// then found 1 nm below the ground, where the event puts the vehicle back on it.
+pub const GROUND_GAP_OFFSET: f64 = 1e-9;
+/// The lift margin's offset [m/s2]: resting, the margin is the acceleration at rest minus
+/// this, so that it is never exactly 0 while the thrust exactly balances the weight.
+pub const LIFT_MARGIN_OFFSET: f64 = 1e-9;
+
+/// The event indicators: `[ground gap, lift margin]`. Flying with the ground on, the gap is
+/// z + [`GROUND_GAP_OFFSET`] (touch-down where it crosses 0); resting, the lift margin is the
+/// vertical acceleration at rest minus [`LIFT_MARGIN_OFFSET`] (lift-off where it crosses 0).
+/// The indicator of the other mode is a constant of the sign it has in that mode (1, -1), so it
+/// never crosses.
 pub fn event_indicators(
     t: f64,
     y: &State,
@@ -639,9 +649,12 @@ pub fn event_indicators(
     if !p.ground {
         [1.0, -1.0]
     } else if on_ground {
-        [1.0, vertical_acceleration_at_rest(t, y, m, inp, p)]
+        [
+            1.0,
+            vertical_acceleration_at_rest(t, y, m, inp, p) - LIFT_MARGIN_OFFSET,
+        ]
     } else {
-        [y[Z], -1.0]
+        [y[Z] + GROUND_GAP_OFFSET, -1.0]
     }
 }
 

@@ -543,13 +543,13 @@ pub static TABLE: &[V<P>] = &numbered::<P, _>([
     V::real_local(
         "ground_gap",
         "m",
-        "Event indicator of the touch-down (Model Exchange): z while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0",
+        "Event indicator of the touch-down (Model Exchange): z + 1e-9 m while flying with ground = true, 1 otherwise; the vehicle reaches the ground where it crosses 0 (the event puts it on z = 0)",
         |m| &mut m.outputs.indicators[0],
     ),
     V::real_local(
         "lift_margin",
         "m/s2",
-        "Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest (lift-off where it crosses 0), -1 otherwise",
+        "Event indicator of the lift-off (Model Exchange): while resting on the ground, the vertical acceleration the thrust would give at rest minus 1e-9 m/s2 (lift-off where it crosses 0), -1 otherwise",
         |m| &mut m.outputs.indicators[1],
     ),
 ]);
