@@ -128,6 +128,24 @@ pub fn platform_note(binary: &[u8], b: &Built, fmi: Fmi) -> String {
                 platforms::GLIBC_FLOOR.1
             )
         }
+        (Platform::Aarch64Linux, _) => format!(
+            "<code>{folder}</code>: aarch64 (arm64) Linux with glibc {a}.{b} or newer (cross-linked with cargo-zigbuild against glibc {a}.{b}; needs libc, libm, libdl, libpthread and the dynamic loader only).",
+            a = platforms::GLIBC_FLOOR.0,
+            b = platforms::GLIBC_FLOOR.1
+        ),
+        (Platform::Darwin64 | Platform::Aarch64Darwin, _) => {
+            let arch = if b.platform == Platform::Darwin64 {
+                "x86_64"
+            } else {
+                "aarch64 (Apple silicon)"
+            };
+            let dylibs = platforms::macho_dylibs(binary)
+                .map(|d| d.join(", "))
+                .unwrap_or_default();
+            format!(
+                "<code>{folder}</code>: {arch} macOS (cross-linked with cargo-zigbuild; loads only {dylibs}). Built and checked here (exports, imports), not run: no macOS in the tests."
+            )
+        }
         (Platform::Win64, _) => {
             let dlls = platforms::pe_imports(binary)
                 .map(|i| i.into_iter().map(|(l, _)| l).collect::<Vec<_>>().join(", "))

@@ -113,7 +113,10 @@ impl BuildOptions {
                     let mut ps = Vec::new();
                     for name in list.split(',') {
                         ps.push(Platform::parse(name).ok_or_else(|| {
-                            format!("unknown platform {name:?} (supported: linux64, win64)")
+                            format!(
+                                "unknown platform {name:?} (supported: {})",
+                                Platform::ALL.map(Platform::name).join(", ")
+                            )
                         })?);
                     }
                     o.platforms = Some(ps);
@@ -147,6 +150,7 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
         opts.native,
         platforms::zigbuild(root),
         platforms::win64_toolchain(),
+        &|p| platforms::zig_cross_toolchain(p, platforms::rust_sysroot().as_deref()),
         versions,
     )?;
     match &plan.linux64 {
@@ -166,6 +170,13 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             "fmu-build: win64 with cargo --target {} (linker {})",
             platforms::WIN64_TRIPLE,
             platforms::MINGW_GCC
+        );
+    }
+    for p in &plan.cross {
+        println!(
+            "fmu-build: {} with cargo-zigbuild --target {}",
+            p.name(),
+            p.zig_target()
         );
     }
     // The native engine's extension beside the FMUs (engine.rs).

@@ -1,6 +1,7 @@
 //! What `cargo fmu build` compiles, and with which tool: the [`Plan`] (linux64 through
 //! cargo-zigbuild to the glibc 2.17 floor, or natively when asked; win64 when asked or when its
-//! toolchain is there) and the cargo runs that carry it out, one per target triple for both
+//! toolchain is there; aarch64-linux (glibc 2.17 too), darwin64 and aarch64-darwin through
+//! cargo-zigbuild when asked or when their Rust targets are installed) and the cargo runs that carry it out, one per target triple for both
 //! FMI versions.
 
 use crate::fmus::{self, Fmi};
@@ -23,6 +24,10 @@ pub enum Linux64 {
 pub struct Plan {
     pub linux64: Linux64,
     pub win64: bool,
+    /// The platforms cargo-zigbuild cross-links (of [`Platform::ZIG_CROSS`]), with the
+    /// cargo-zigbuild that does it.
+    pub cross: Vec<Platform>,
+    pub cross_zig: Option<Zigbuild>,
     /// The FMI versions to build (each FMU of each version).
     pub versions: Vec<Fmi>,
 }
@@ -50,16 +55,39 @@ pub fn floor_unreachable(why: &str) -> String {
     )
 }
 
-/// The plan for `--platforms` (`None`: linux64, plus win64 when its toolchain is installed)
-/// and `--native`, given where cargo-zigbuild is looked for (`zigbuild`, the result of
-/// [`platforms::zigbuild`]). A missing tool for an asked-for platform is an error naming it.
+/// The plan for `--platforms` (`None`: linux64, plus win64 and each of
+/// [`Platform::ZIG_CROSS`] when its toolchain is installed) and `--native`, given where
+/// cargo-zigbuild is looked for (`zigbuild`, the result of [`platforms::zigbuild`]) and whether
+/// each zig-linked platform's Rust target is there (`zig_cross`, e.g.
+/// [`platforms::zig_cross_toolchain`]). A missing tool for an asked-for platform is an error
+/// naming it.
 pub fn plan(
     platforms: Option<&[Platform]>,
     native: bool,
     zigbuild: Result<Zigbuild, String>,
     win64_toolchain: Result<(), String>,
+    zig_cross: &dyn Fn(Platform) -> Result<(), String>,
     versions: Vec<Fmi>,
 ) -> Result<Plan, String> {
+    let mut cross = Vec::new();
+    for p in Platform::ZIG_CROSS {
+        let asked = platforms.is_some_and(|list| list.contains(&p));
+        let ready = zigbuild
+            .as_ref()
+            .map_err(|why| format!("{} needs cargo-zigbuild: {why}", p.name()))
+            .and_then(|_| zig_cross(p));
+        match (platforms.is_none(), asked, ready) {
+            (true, _, Ok(())) | (false, true, Ok(())) => cross.push(p),
+            (false, true, Err(why)) => return Err(why),
+            (true, _, Err(why)) => eprintln!("fmu-build: note: no {} binaries: {why}", p.name()),
+            (false, false, _) => {}
+        }
+    }
+    let cross_zig = if cross.is_empty() {
+        None
+    } else {
+        zigbuild.as_ref().ok().cloned()
+    };
     let win64 = match platforms {
         None => match win64_toolchain {
             Ok(()) => true,
@@ -70,7 +98,7 @@ pub fn plan(
         },
         Some(list) => {
             if !list.contains(&Platform::Linux64) {
-                return Err("linux64 is always built (the tests and the Python harness load it): use --platforms linux64 or linux64,win64".into());
+                return Err("linux64 is always built (the tests and the Python harness load it): use --platforms linux64 or e.g. linux64,win64,aarch64-linux".into());
             }
             if list.contains(&Platform::Win64) {
                 win64_toolchain?;
@@ -88,6 +116,8 @@ pub fn plan(
     Ok(Plan {
         linux64,
         win64,
+        cross,
+        cross_zig,
         versions,
     })
 }
@@ -169,7 +199,8 @@ pub fn compile(root: &Path, plan: &Plan, extras: Extras) -> Result<Vec<Built>, S
     };
     match &plan.linux64 {
         Linux64::Zig(zig) => {
-            cargo_release(root, zig.command(), Some(platforms::ZIG_TARGET), &pk, what)?;
+            let target = Platform::Linux64.zig_target();
+            cargo_release(root, zig.command(), Some(&target), &pk, what)?;
             if fixtures {
                 cargo_release(root, cargo_build(), None, &pk, "what the C-ABI tests load")?;
             }
@@ -185,6 +216,11 @@ pub fn compile(root: &Path, plan: &Plan, extras: Extras) -> Result<Vec<Built>, S
             what,
         )?;
     }
+    if let Some(zig) = &plan.cross_zig {
+        for p in &plan.cross {
+            cargo_release(root, zig.command(), Some(&p.zig_target()), &pk, what)?;
+        }
+    }
     let mut built = vec![Built {
         platform: Platform::Linux64,
         builder: match plan.linux64 {
@@ -198,5 +234,9 @@ pub fn compile(root: &Path, plan: &Plan, extras: Extras) -> Result<Vec<Built>, S
             builder: Linux64Builder::Cargo,
         });
     }
+    built.extend(plan.cross.iter().map(|&platform| Built {
+        platform,
+        builder: Linux64Builder::Zigbuild,
+    }));
     Ok(built)
 }

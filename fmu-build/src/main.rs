@@ -17,9 +17,11 @@ commands:
                                 (not shipped; the trivial FMU of `python -m hoverload bench`)
 
 OPTIONS of build, test and demo:
-  --platforms LIST              linux64 or linux64,win64 (default: linux64, plus win64 when
-                                its toolchain is installed); a listed platform whose tools are
-                                missing is an error naming them
+  --platforms LIST              linux64 and any of win64, aarch64-linux, darwin64,
+                                aarch64-darwin, comma-separated (default: linux64, plus each
+                                other platform whose toolchain is installed: win64 MinGW-w64
+                                and its Rust target, the others their Rust target); a listed
+                                platform whose tools are missing is an error naming them
   --fmi 2|3                     only the FMUs of that FMI version (default both; the SSP
                                 comes with FMI 2.0)
   --native                      build linux64 with plain cargo against this machine's glibc

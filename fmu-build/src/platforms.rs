@@ -11,6 +11,17 @@
 //!   (`x86_64-w64-mingw32-gcc`, set as the linker in `.cargo/config.toml`). Built by
 //!   `cargo fmu build` whenever the Rust target and the linker are installed; asked for with
 //!   `--platforms linux64,win64` it is an error when one is missing.
+//! * `aarch64-linux`: `aarch64-unknown-linux-gnu`, cross-linked by cargo-zigbuild against glibc
+//!   2.17 stubs like linux64 (2.17 is also the first glibc with an aarch64 port). Run in the
+//!   tests under qemu-user (Debian `qemu-user`, the driver cross-compiled with
+//!   `gcc-aarch64-linux-gnu` against `libc6-dev-arm64-cross`).
+//! * `darwin64` (FMI 3.0 `x86_64-darwin`) and `aarch64-darwin`: `x86_64-apple-darwin`,
+//!   `aarch64-apple-darwin`, cross-linked by cargo-zigbuild (zig brings the macOS libSystem
+//!   stubs). Built and checked (exports, loaded libraries, no C math), not run: there is no
+//!   macOS here.
+//!
+//! The three zig-linked ones need only their Rust target (`rustup target add`); `cargo fmu
+//! build` builds each one whose target is installed, and `--platforms` asks for them by name.
 
 use crate::fmus::Fmi;
 use object::read::elf::{ElfFile64, Sym};
@@ -26,8 +37,6 @@ pub const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 pub const MINGW_DEBIAN_PACKAGE: &str = "gcc-mingw-w64-x86-64";
 /// The oldest glibc the shipped linux64 binaries load on.
 pub const GLIBC_FLOOR: (u32, u32) = (2, 17);
-/// cargo-zigbuild's target: the triple with the glibc version to link against.
-pub const ZIG_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 
 /// DLLs a win64 binary may import: they ship with every Windows 10 and later (the oldest
 /// Windows Rust's x86_64-pc-windows-gnu standard library supports), so the DLL needs nothing
@@ -60,16 +69,46 @@ pub const WIN64_ALLOWED_IMPORTS: &[&str] = &[
 pub enum Platform {
     Linux64,
     Win64,
+    /// aarch64 Linux (companion computers, HIL rigs), glibc 2.17 floor like linux64.
+    Aarch64Linux,
+    /// x86_64 macOS.
+    Darwin64,
+    /// aarch64 macOS (Apple silicon).
+    Aarch64Darwin,
 }
 
+/// The Rust target triples of the platforms cross-linked by cargo-zigbuild (besides linux64).
+pub const AARCH64_LINUX_TRIPLE: &str = "aarch64-unknown-linux-gnu";
+pub const DARWIN64_TRIPLE: &str = "x86_64-apple-darwin";
+pub const AARCH64_DARWIN_TRIPLE: &str = "aarch64-apple-darwin";
+
 impl Platform {
-    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+    pub const ALL: [Platform; 5] = [
+        Platform::Linux64,
+        Platform::Win64,
+        Platform::Aarch64Linux,
+        Platform::Darwin64,
+        Platform::Aarch64Darwin,
+    ];
+
+    /// The platforms cargo-zigbuild cross-links (zig as the linker; nothing else to install but
+    /// the Rust target): built by default whenever their Rust target is installed.
+    pub const ZIG_CROSS: [Platform; 3] = [
+        Platform::Aarch64Linux,
+        Platform::Darwin64,
+        Platform::Aarch64Darwin,
+    ];
 
     /// The FMI 2.0 platform folder name under `binaries/` (also the name `--platforms` takes).
+    /// FMI 2.0 names only win/linux/darwin 32/64; for aarch64 the folder is the FMI 3.0 tuple,
+    /// as FMPy and the FMI 2.0 tools that load aarch64 binaries look for it.
     pub fn name(self) -> &'static str {
         match self {
             Platform::Linux64 => "linux64",
             Platform::Win64 => "win64",
+            Platform::Aarch64Linux => "aarch64-linux",
+            Platform::Darwin64 => "darwin64",
+            Platform::Aarch64Darwin => "aarch64-darwin",
         }
     }
 
@@ -80,6 +119,9 @@ impl Platform {
             (Fmi::V2, p) => p.name(),
             (Fmi::V3, Platform::Linux64) => "x86_64-linux",
             (Fmi::V3, Platform::Win64) => "x86_64-windows",
+            (Fmi::V3, Platform::Aarch64Linux) => "aarch64-linux",
+            (Fmi::V3, Platform::Darwin64) => "x86_64-darwin",
+            (Fmi::V3, Platform::Aarch64Darwin) => "aarch64-darwin",
         }
     }
 
@@ -88,7 +130,29 @@ impl Platform {
         match self {
             Platform::Linux64 => LINUX64_TRIPLE,
             Platform::Win64 => WIN64_TRIPLE,
+            Platform::Aarch64Linux => AARCH64_LINUX_TRIPLE,
+            Platform::Darwin64 => DARWIN64_TRIPLE,
+            Platform::Aarch64Darwin => AARCH64_DARWIN_TRIPLE,
         }
+    }
+
+    /// What cargo-zigbuild is given as `--target` for a zig-linked platform: the Linux ones
+    /// with the glibc floor to link against.
+    pub fn zig_target(self) -> String {
+        match self {
+            Platform::Linux64 | Platform::Aarch64Linux => {
+                format!("{}.{}.{}", self.triple(), GLIBC_FLOOR.0, GLIBC_FLOOR.1)
+            }
+            _ => self.triple().to_owned(),
+        }
+    }
+
+    pub fn is_linux(self) -> bool {
+        matches!(self, Platform::Linux64 | Platform::Aarch64Linux)
+    }
+
+    pub fn is_darwin(self) -> bool {
+        matches!(self, Platform::Darwin64 | Platform::Aarch64Darwin)
     }
 
     pub fn parse(name: &str) -> Option<Platform> {
@@ -98,8 +162,9 @@ impl Platform {
     /// The binary's file name for model identifier `id`.
     pub fn file_name(self, id: &str) -> String {
         match self {
-            Platform::Linux64 => format!("{id}.so"),
+            Platform::Linux64 | Platform::Aarch64Linux => format!("{id}.so"),
             Platform::Win64 => format!("{id}.dll"),
+            Platform::Darwin64 | Platform::Aarch64Darwin => format!("{id}.dylib"),
         }
     }
 
@@ -142,19 +207,33 @@ pub fn rust_sysroot() -> Option<PathBuf> {
         .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
 }
 
+/// Whether the Rust standard library of `triple` is installed in `sysroot`.
+pub fn has_rust_target(sysroot: Option<&Path>, triple: &str) -> bool {
+    sysroot
+        .map(|s| s.join("lib/rustlib").join(triple).join("lib").is_dir())
+        .unwrap_or(false)
+}
+
+/// `Ok` when the zig-linked platform `p` (one of [`Platform::ZIG_CROSS`]) can be built here
+/// (its Rust target is installed; cargo-zigbuild and zig come with `.venv`), else what is
+/// missing and how to install it.
+pub fn zig_cross_toolchain(p: Platform, sysroot: Option<&Path>) -> Result<(), String> {
+    if has_rust_target(sysroot, p.triple()) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} cannot be built: the Rust target {t} is not installed (rustup target add {t})",
+            p.name(),
+            t = p.triple()
+        ))
+    }
+}
+
 /// What win64 lacks, given the Rust sysroot and a `PATH`: one message per missing piece,
 /// naming how to install it.
 pub fn win64_missing(sysroot: Option<&Path>, path: &std::ffi::OsStr) -> Vec<String> {
     let mut missing = Vec::new();
-    let has_target = sysroot
-        .map(|s| {
-            s.join("lib/rustlib")
-                .join(WIN64_TRIPLE)
-                .join("lib")
-                .is_dir()
-        })
-        .unwrap_or(false);
-    if !has_target {
+    if !has_rust_target(sysroot, WIN64_TRIPLE) {
         missing.push(format!(
             "the Rust target {WIN64_TRIPLE} is not installed (rustup target add {WIN64_TRIPLE})"
         ));
@@ -281,7 +360,7 @@ pub fn release_dir(root: &Path, platform: Platform, builder: Linux64Builder) -> 
     match (platform, builder) {
         (Platform::Linux64, Linux64Builder::Zigbuild) => base.join(LINUX64_TRIPLE).join("release"),
         (Platform::Linux64, Linux64Builder::Cargo) => base.join("release"),
-        (Platform::Win64, _) => base.join(WIN64_TRIPLE).join("release"),
+        (p, _) => base.join(p.triple()).join("release"),
     }
 }
 
@@ -295,8 +374,9 @@ pub fn built_binary(
 ) -> PathBuf {
     let lib = crate::fmus::lib_name(fmi, id);
     let name = match platform {
-        Platform::Linux64 => format!("lib{lib}.so"),
+        Platform::Linux64 | Platform::Aarch64Linux => format!("lib{lib}.so"),
         Platform::Win64 => format!("{lib}.dll"),
+        Platform::Darwin64 | Platform::Aarch64Darwin => format!("lib{lib}.dylib"),
     };
     release_dir(root, platform, builder).join(name)
 }
@@ -517,8 +597,54 @@ pub fn check_no_c_math(binary: &[u8]) -> Result<(), String> {
     }
 }
 
+/// The libraries a macOS binary may load: parts of every macOS (the C library and system
+/// calls; libiconv, which Rust's `libc` crate links on Apple targets). Anything else fails.
+pub const DARWIN_ALLOWED_DYLIBS: &[&str] =
+    &["/usr/lib/libSystem.B.dylib", "/usr/lib/libiconv.2.dylib"];
+
+/// The dylibs a Mach-O binary loads (LC_LOAD_DYLIB and its weak / re-export variants).
+pub fn macho_dylibs(binary: &[u8]) -> Result<Vec<String>, String> {
+    use object::read::macho::{MachHeader, MachOFile64};
+    let file =
+        MachOFile64::<Endianness>::parse(binary).map_err(|e| format!("not Mach-O 64: {e}"))?;
+    let endian = file.endian();
+    let mut commands = file
+        .macho_header()
+        .load_commands(endian, binary, 0)
+        .map_err(|e| format!("load commands: {e}"))?;
+    let mut out = Vec::new();
+    while let Some(cmd) = commands.next().map_err(|e| format!("load command: {e}"))? {
+        if let Ok(object::read::macho::LoadCommandVariant::Dylib(d)) = cmd.variant() {
+            if cmd.cmd() == object::macho::LC_ID_DYLIB {
+                continue; // the library's own install name
+            }
+            let name = cmd
+                .string(endian, d.dylib.name)
+                .map_err(|e| format!("dylib name: {e}"))?;
+            out.push(String::from_utf8_lossy(name).into_owned());
+        }
+    }
+    Ok(out)
+}
+
+/// `Ok` when a macOS binary loads only system libraries ([`DARWIN_ALLOWED_DYLIBS`]).
+pub fn check_darwin_imports(binary: &[u8]) -> Result<(), String> {
+    let bad: Vec<String> = macho_dylibs(binary)?
+        .into_iter()
+        .filter(|d| !DARWIN_ALLOWED_DYLIBS.contains(&d.as_str()))
+        .collect();
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "loads libraries that are not part of macOS: {bad:?}"
+        ))
+    }
+}
+
 /// Every check a binary of FMI version `fmi` and `platform` must pass to be shipped: its
-/// exports, no C math import, its imports (win64) and the glibc floor (a zigbuild linux64 binary; a native
+/// exports, no C math import, its imports (win64, darwin) and the glibc floor (aarch64-linux
+/// always, zig-linked) (a zigbuild linux64 binary; a native
 /// build was asked for with `--native` and needs what it needs, which the FMU then says).
 pub fn check_binary(
     binary: &[u8],
@@ -527,11 +653,23 @@ pub fn check_binary(
     platform: Platform,
     builder: Linux64Builder,
 ) -> Result<(), String> {
-    crate::symbols::check_exports(binary, fmi, model_exchange)?;
+    if platform.is_darwin() {
+        crate::symbols::check_exports_besides(
+            binary,
+            fmi,
+            model_exchange,
+            crate::symbols::is_darwin_extra_export,
+        )?;
+    } else {
+        crate::symbols::check_exports(binary, fmi, model_exchange)?;
+    }
     check_no_c_math(binary)?;
     match (platform, builder) {
         (Platform::Win64, _) => check_win64_imports(binary),
-        (Platform::Linux64, Linux64Builder::Zigbuild) => check_glibc_floor(binary),
+        (Platform::Linux64, Linux64Builder::Zigbuild) | (Platform::Aarch64Linux, _) => {
+            check_glibc_floor(binary)
+        }
         (Platform::Linux64, Linux64Builder::Cargo) => Ok(()),
+        (Platform::Darwin64 | Platform::Aarch64Darwin, _) => check_darwin_imports(binary),
     }
 }

@@ -36,6 +36,14 @@ pub fn exported(binary: &[u8]) -> Result<Vec<String>, String> {
             .filter(|s| s.is_definition() && s.is_global())
             .filter_map(|s| s.name().ok().map(str::to_owned))
             .collect(),
+        // Mach-O names carry C's leading underscore: _fmi2DoStep is fmi2DoStep.
+        object::BinaryFormat::MachO => file
+            .exports()
+            .map_err(|e| format!("reading exports: {e}"))?
+            .iter()
+            .map(|e| String::from_utf8_lossy(e.name()))
+            .map(|n| n.strip_prefix('_').unwrap_or(&n).to_owned())
+            .collect(),
         _ => file
             .exports()
             .map_err(|e| format!("reading exports: {e}"))?
@@ -48,11 +56,45 @@ pub fn exported(binary: &[u8]) -> Result<Vec<String>, String> {
     Ok(names)
 }
 
+/// What the Mach-O binaries export besides the standard's functions: zig's Mach-O linker (the
+/// darwin platforms are cross-linked by cargo-zigbuild) does not apply the exported-symbols list
+/// rustc gives it, so three symbols that stay global after LTO remain visible, and the linker
+/// adds the image's own two. None is an FMI name, and macOS's two-level namespace binds every
+/// importer's lookup of an fmi2/fmi3 function to this image, so they cannot clash with another
+/// library's. Listed exactly (the Rust one by its unmangled path): anything else fails.
+/// (Names as [`exported`] gives them, one leading underscore removed.)
+pub const DARWIN_EXTRA_EXPORTS: &[&str] = &[
+    "__dso_handle",
+    "_mh_dylib_header",
+    "rust_eh_personality",
+    "std::panicking::EMPTY_PANIC",
+];
+
+/// Whether `name` is one of [`DARWIN_EXTRA_EXPORTS`] (a v0-mangled Rust symbol by its path).
+pub fn is_darwin_extra_export(name: &str) -> bool {
+    DARWIN_EXTRA_EXPORTS.contains(&name)
+        || (name.starts_with("_RNv") && name.ends_with("_3std9panicking11EMPTY_PANIC"))
+}
+
 /// `Ok` when `binary` exports exactly the functions of FMI version `fmi` (with Model Exchange
 /// when `model_exchange`).
 pub fn check_exports(binary: &[u8], fmi: Fmi, model_exchange: bool) -> Result<(), String> {
+    check_exports_besides(binary, fmi, model_exchange, |_| false)
+}
+
+/// `Ok` when `binary` exports exactly the functions of FMI version `fmi`, and beside them only
+/// names `extra` accepts.
+pub fn check_exports_besides(
+    binary: &[u8],
+    fmi: Fmi,
+    model_exchange: bool,
+    extra: impl Fn(&str) -> bool,
+) -> Result<(), String> {
     let wanted = functions(fmi, model_exchange);
-    let names = exported(binary)?;
+    let names: Vec<String> = exported(binary)?
+        .into_iter()
+        .filter(|n| !extra(n))
+        .collect();
     let missing: Vec<&str> = wanted
         .iter()
         .copied()

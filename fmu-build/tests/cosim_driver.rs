@@ -536,3 +536,148 @@ fn fmi3_c_master_on_the_win64_dlls_under_wine_matches_linux64() {
 fn fmi3_panics_are_caught_in_the_zigbuild_binary() {
     panics_are_caught_in_zigbuild(Fmi::V3, "fmi3-zig-panic");
 }
+
+// ----- L14 (issue 17): one hash on every platform -----------------------------------------------
+
+/// The value references `tests/c/l14_driver.c` takes, looked up by name in the variable table.
+fn l14_value_references() -> Vec<String> {
+    let table = <AltitudeController as Model>::variables();
+    [
+        "z",
+        "vz",
+        "z_ref",
+        "thrust",
+        "m_hat",
+        "d_hat",
+        "m_hat_start",
+        "thrust_max",
+    ]
+    .iter()
+    .map(|name| {
+        table
+            .iter()
+            .position(|v| v.name == *name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .to_string()
+    })
+    .collect()
+}
+
+/// `compiler` on tests/c/l14_driver.c into `out`.
+fn compile_l14(compiler: &str, out: &Path, extra: &[&str]) {
+    let src = commands::root().join("tests/c/l14_driver.c");
+    let status = Command::new(compiler)
+        .args([
+            "-std=c99",
+            "-O2",
+            "-ffp-contract=off",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-o",
+        ])
+        .arg(out)
+        .arg(&src)
+        .args(extra)
+        .status()
+        .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
+    assert!(status.success(), "{compiler} failed on {}", src.display());
+}
+
+/// Run the L14 driver (`cmd`: the program and any wrapper) on the controller library `lib`;
+/// the hash, the first word of its last line.
+fn l14_hash(mut cmd: Command, lib: &Path) -> String {
+    cmd.arg(path_str(lib))
+        .arg(AltitudeController::INFO.guid)
+        .args(l14_value_references());
+    let out = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed ({}):\n{text}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let last = text.lines().last().unwrap_or_default();
+    let hash = last
+        .split_whitespace()
+        .next()
+        .unwrap_or_default()
+        .to_owned();
+    assert!(
+        hash.len() == 16 && hash.bytes().all(|b| b.is_ascii_hexdigit()) && last.ends_with(" L14"),
+        "{cmd:?}: last line {last:?}"
+    );
+    hash
+}
+
+/// qemu-aarch64 (Debian's qemu-user) and the aarch64 C library (libc6-arm64-cross) it loads the
+/// driver with.
+const AARCH64_SYSROOT: &str = "/usr/aarch64-linux-gnu";
+
+#[test]
+fn l14_gives_one_hash_on_linux64_win64_and_aarch64_linux() {
+    if platforms::which("cc").is_none() {
+        return skip("no C compiler (cc) on PATH");
+    }
+    let dir = scratch("l14");
+    let ctrl = |p| stage_binary("AltitudeController", p);
+    assert!(ctrl(Platform::Linux64).exists(), "run `cargo fmu build`");
+    let exe = dir.join("l14_driver");
+    compile_l14("cc", &exe, &["-ldl"]);
+    let linux = l14_hash(Command::new(&exe), &ctrl(Platform::Linux64));
+    eprintln!("L14 linux64: {linux}");
+    // The plain cargo build the other tests load: the same.
+    let plain = platforms::built_binary(
+        &commands::root(),
+        Fmi::V2,
+        Platform::Linux64,
+        Linux64Builder::Cargo,
+        "AltitudeController",
+    );
+    if plain.exists() {
+        assert_eq!(
+            l14_hash(Command::new(&exe), &plain),
+            linux,
+            "plain cargo build"
+        );
+    }
+
+    // win64 under wine.
+    let mingw = platforms::which(platforms::MINGW_GCC);
+    match (wine(), mingw, ctrl(Platform::Win64).exists()) {
+        (Some(wine), Some(_), true) => {
+            let exe = dir.join("l14_driver.exe");
+            compile_l14(platforms::MINGW_GCC, &exe, &["-static"]);
+            // The DLL beside the driver, as an importer unpacks it from the FMU.
+            std::fs::copy(ctrl(Platform::Win64), dir.join("AltitudeController.dll")).unwrap();
+            let prefix = WinePrefix::new("l14");
+            let mut cmd = prefix.command(&wine, &exe);
+            cmd.current_dir(&dir);
+            let win = l14_hash(cmd, Path::new("AltitudeController.dll"));
+            eprintln!("L14 win64 under wine: {win}");
+            assert_eq!(win, linux, "win64 under wine vs linux64");
+        }
+        _ => skip("win64: no wine, MinGW-w64 or staged win64 binary"),
+    }
+
+    // aarch64-linux under qemu-user.
+    let gcc = platforms::which("aarch64-linux-gnu-gcc");
+    let qemu = platforms::which("qemu-aarch64");
+    let staged = ctrl(Platform::Aarch64Linux);
+    match (gcc, qemu, staged.exists()) {
+        (Some(_), Some(qemu), true) => {
+            let exe = dir.join("l14_driver_aarch64");
+            compile_l14("aarch64-linux-gnu-gcc", &exe, &["-ldl"]);
+            let mut cmd = Command::new(qemu);
+            cmd.args(["-L", AARCH64_SYSROOT]).arg(&exe);
+            let arm = l14_hash(cmd, &staged);
+            eprintln!("L14 aarch64-linux under qemu-user: {arm}");
+            assert_eq!(arm, linux, "aarch64-linux under qemu vs linux64");
+        }
+        _ => skip(
+            "aarch64-linux: no aarch64-linux-gnu-gcc (gcc-aarch64-linux-gnu), qemu-aarch64 (qemu-user) or staged aarch64-linux binary",
+        ),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

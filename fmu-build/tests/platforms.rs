@@ -9,6 +9,7 @@ use fmu_build::commands::BuildOptions;
 use fmu_build::fmus::Fmi;
 use fmu_build::platforms::{self, Linux64Builder, Platform};
 use fmu_build::{assemble, commands, compile, fmus, symbols};
+use object::Object;
 
 fn required() -> bool {
     std::env::var("HOVERLOAD_PLATFORMS").as_deref() == Ok("1")
@@ -255,6 +256,7 @@ fn platform_requests_name_what_is_missing() {
         true,
         Err("no zig".into()),
         Ok(()),
+        &|_| Ok(()),
         vec![Fmi::V2],
     )
     .unwrap_err();
@@ -265,6 +267,7 @@ fn platform_requests_name_what_is_missing() {
             true,
             Err("no zig".into()),
             platforms::win64_toolchain(),
+            &|_| Ok(()),
             vec![Fmi::V2],
         )
         .unwrap_err();
@@ -288,6 +291,7 @@ fn a_build_that_cannot_reach_the_glibc_floor_fails_unless_native() {
         false,
         Err(why.clone()),
         Ok(()),
+        &|_| Ok(()),
         vec![Fmi::V2],
     )
     .unwrap_err();
@@ -307,6 +311,7 @@ fn a_build_that_cannot_reach_the_glibc_floor_fails_unless_native() {
         true,
         Err(why),
         Ok(()),
+        &|_| Ok(()),
         vec![Fmi::V2],
     )
     .unwrap();
@@ -316,4 +321,97 @@ fn a_build_that_cannot_reach_the_glibc_floor_fails_unless_native() {
         BuildOptions::parse(&["--native".into(), "--platforms".into(), "linux64".into()]).unwrap();
     assert!(o.native && o.platforms == Some(vec![Platform::Linux64]));
     assert!(BuildOptions::parse(&["--nativ".into()]).is_err());
+}
+
+#[test]
+fn aarch64_linux_and_darwin_binaries_export_only_fmi_and_import_only_the_system() {
+    // Issue 17: cross-linked by cargo-zigbuild when their Rust target is installed (.ci/run
+    // installs them). aarch64-linux also runs L14 under qemu-user (cosim_driver.rs); the darwin
+    // ones are only built and checked here.
+    let sysroot = platforms::rust_sysroot();
+    for p in Platform::ZIG_CROSS {
+        if let Err(why) = platforms::zig_cross_toolchain(p, sysroot.as_deref()) {
+            assert!(!required(), "HOVERLOAD_PLATFORMS=1 but {why}");
+            eprintln!("skipped: {why}");
+            continue;
+        }
+        for f in fmus::shipped() {
+            let binary = staged(f.fmi, f.id, p).unwrap_or_else(|| {
+                panic!(
+                    "no {} in the staged FMU {} although the Rust target {} is installed: run `cargo fmu build`",
+                    p.archive_path(f.fmi, f.id),
+                    f.id,
+                    p.triple()
+                )
+            });
+            let exported = symbols::exported(&binary).unwrap();
+            if p.is_darwin() {
+                // The standard's functions and only the listed linker/runtime extras.
+                let extra: Vec<&String> = exported
+                    .iter()
+                    .filter(|n| !symbols::functions(f.fmi).contains(&n.as_str()))
+                    .collect();
+                eprintln!(
+                    "{} {}: exports besides the standard's: {extra:?}",
+                    f.id,
+                    p.name()
+                );
+                assert!(
+                    extra.iter().all(|n| symbols::is_darwin_extra_export(n)),
+                    "{extra:?}"
+                );
+                assert!(extra.len() <= symbols::DARWIN_EXTRA_EXPORTS.len());
+                symbols::check_exports_besides(&binary, f.fmi, symbols::is_darwin_extra_export)
+                    .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
+            } else {
+                symbols::check_exports(&binary, f.fmi)
+                    .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
+                assert_eq!(exported.len(), symbols::functions(f.fmi).len());
+            }
+            platforms::check_binary(&binary, f.fmi, p, Linux64Builder::Zigbuild)
+                .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
+            let file = object::File::parse(&*binary).unwrap();
+            if p.is_linux() {
+                assert_eq!(file.architecture(), object::Architecture::Aarch64);
+                let needs = platforms::elf_version_requirements(&binary).unwrap();
+                for (lib, _) in &needs {
+                    assert!(
+                        [
+                            "libc.so.6",
+                            "libm.so.6",
+                            "libdl.so.2",
+                            "libpthread.so.0",
+                            "ld-linux-aarch64.so.1"
+                        ]
+                        .contains(&lib.as_str()),
+                        "{} {}: versioned dependency on {lib}",
+                        f.id,
+                        p.name()
+                    );
+                }
+                let newest = platforms::newest_glibc(&binary)
+                    .unwrap()
+                    .expect("a GLIBC_ version");
+                eprintln!(
+                    "{} {}: newest glibc {}.{}",
+                    f.id,
+                    p.name(),
+                    newest.0,
+                    newest.1
+                );
+                assert!(newest <= platforms::GLIBC_FLOOR);
+            } else {
+                let arch = if p == Platform::Darwin64 {
+                    object::Architecture::X86_64
+                } else {
+                    object::Architecture::Aarch64
+                };
+                assert_eq!(file.architecture(), arch, "{} {}", f.id, p.name());
+                let dylibs = platforms::macho_dylibs(&binary).unwrap();
+                eprintln!("{} {}: loads {dylibs:?}", f.id, p.name());
+                assert!(dylibs.iter().any(|d| d == "/usr/lib/libSystem.B.dylib"));
+                platforms::check_darwin_imports(&binary).unwrap();
+            }
+        }
+    }
 }

@@ -102,7 +102,10 @@ def test_fmpy_info_shows_descriptions_units_and_default_experiment(
     with zipfile.ZipFile(path) as z:
         shipped = sorted({n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")})
     assert "linux64" in shipped
-    assert _info_field(text, "Platforms") == ", ".join(shipped)
+    # fmpy 0.3 names darwin64 for either darwin folder and has no name for aarch64-linux (an FMI
+    # 2.0 importer on aarch64 Linux looks for linux64; the tests load that binary by its path).
+    fmpy_names = sorted({"darwin64" if f.endswith("darwin") or f == "darwin64" else f for f in shipped} - {"aarch64-linux"})
+    assert _info_field(text, "Platforms") == ", ".join(fmpy_names)
     assert _info_field(text, "Start Time") == "0"
     assert float(_info_field(text, "Stop Time")) == float(md.defaultExperiment.stopTime) > 0
     assert _info_field(text, "Step Size") == "0.001"

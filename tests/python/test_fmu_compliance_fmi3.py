@@ -107,8 +107,10 @@ def test_fmpy_info_shows_the_fmi3_platforms(model: str) -> None:
     with zipfile.ZipFile(fmu3(model)) as z:
         binaries = sorted(n for n in z.namelist() if n.startswith("binaries/"))
     wanted = [f"binaries/x86_64-linux/{model}.so"]
-    if os.environ.get("HOVERLOAD_PLATFORMS") == "1":  # CI builds win64 as well
+    if os.environ.get("HOVERLOAD_PLATFORMS") == "1":  # CI builds win64, aarch64-linux, the darwins as well
         wanted.append(f"binaries/x86_64-windows/{model}.dll")
+        wanted.append(f"binaries/aarch64-linux/{model}.so")
+        wanted += [f"binaries/{arch}-darwin/{model}.dylib" for arch in ("x86_64", "aarch64")]
     assert set(wanted) <= set(binaries) and all(b.count("/") == 2 for b in binaries), binaries
     assert "linux64" in platforms, out  # fmpy's name for x86_64-linux
     if any("x86_64-windows" in b for b in binaries):
