@@ -349,7 +349,7 @@ fn aarch64_linux_and_darwin_binaries_export_only_fmi_and_import_only_the_system(
                 // The standard's functions and only the listed linker/runtime extras.
                 let extra: Vec<&String> = exported
                     .iter()
-                    .filter(|n| !symbols::functions(f.fmi).contains(&n.as_str()))
+                    .filter(|n| !symbols::functions(f.fmi, f.model_exchange).contains(&n.as_str()))
                     .collect();
                 eprintln!(
                     "{} {}: exports besides the standard's: {extra:?}",
@@ -361,14 +361,19 @@ fn aarch64_linux_and_darwin_binaries_export_only_fmi_and_import_only_the_system(
                     "{extra:?}"
                 );
                 assert!(extra.len() <= symbols::DARWIN_EXTRA_EXPORTS.len());
-                symbols::check_exports_besides(&binary, f.fmi, symbols::is_darwin_extra_export)
+                symbols::check_exports_besides(
+                    &binary,
+                    f.fmi,
+                    f.model_exchange,
+                    symbols::is_darwin_extra_export,
+                )
                     .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
             } else {
-                symbols::check_exports(&binary, f.fmi)
+                symbols::check_exports(&binary, f.fmi, f.model_exchange)
                     .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
-                assert_eq!(exported.len(), symbols::functions(f.fmi).len());
+                assert_eq!(exported.len(), symbols::functions(f.fmi, f.model_exchange).len());
             }
-            platforms::check_binary(&binary, f.fmi, p, Linux64Builder::Zigbuild)
+            platforms::check_binary(&binary, f.fmi, f.model_exchange, p, Linux64Builder::Zigbuild)
                 .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
             let file = object::File::parse(&*binary).unwrap();
             if p.is_linux() {
