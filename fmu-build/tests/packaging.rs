@@ -67,8 +67,13 @@ fn packaged_fmus_are_reproducible_and_export_only_fmi() {
                 .unwrap_or_else(|| panic!("{}: no platform of ours", b.path));
             if platform.is_darwin() {
                 // zig's Mach-O linker leaves a few listed non-FMI symbols (symbols.rs).
-                symbols::check_exports_besides(&b.data, f.fmi, f.model_exchange, symbols::is_darwin_extra_export)
-                    .unwrap_or_else(|e| panic!("{}: {e}", b.path));
+                symbols::check_exports_besides(
+                    &b.data,
+                    f.fmi,
+                    f.model_exchange,
+                    symbols::is_darwin_extra_export,
+                )
+                .unwrap_or_else(|e| panic!("{}: {e}", b.path));
                 continue;
             }
             symbols::check_exports(&b.data, f.fmi, f.model_exchange)

@@ -367,14 +367,23 @@ fn aarch64_linux_and_darwin_binaries_export_only_fmi_and_import_only_the_system(
                     f.model_exchange,
                     symbols::is_darwin_extra_export,
                 )
-                    .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
+                .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
             } else {
                 symbols::check_exports(&binary, f.fmi, f.model_exchange)
                     .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
-                assert_eq!(exported.len(), symbols::functions(f.fmi, f.model_exchange).len());
+                assert_eq!(
+                    exported.len(),
+                    symbols::functions(f.fmi, f.model_exchange).len()
+                );
             }
-            platforms::check_binary(&binary, f.fmi, f.model_exchange, p, Linux64Builder::Zigbuild)
-                .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
+            platforms::check_binary(
+                &binary,
+                f.fmi,
+                f.model_exchange,
+                p,
+                Linux64Builder::Zigbuild,
+            )
+            .unwrap_or_else(|e| panic!("{} {}: {e}", f.id, p.name()));
             let file = object::File::parse(&*binary).unwrap();
             if p.is_linux() {
                 assert_eq!(file.architecture(), object::Architecture::Aarch64);
