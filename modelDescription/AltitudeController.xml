@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AltitudeController" guid="{9d3e7a52-4c1b-4f08-a6d2-7e51b0c8f3a9}" description="Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AltitudeController" guid="{3b8f1e6c-d2a7-4c59-9e04-5f7a2c61b8d3}" description="Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AltitudeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -36,6 +36,8 @@
     <Unit name="m/s3">
       <BaseUnit m="1" s="-3"/>
     </Unit>
+    <Unit name="m/s1.5"/>
+    <Unit name="m/s2.5"/>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="Law" description="Control law computing the thrust">
@@ -67,6 +69,12 @@
       <Enumeration>
         <Item name="desired" value="1" description="rho = g + az_ref, on the reference trajectory: unbiased by sensor noise (default)"/>
         <Item name="command" value="2" description="rho = u_hat_1z, eq. 26 as printed (v1; sensor noise makes m_hat drift up)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Observer" description="State observer in front of the law: what z and vz the law runs on">
+      <Enumeration>
+        <Item name="kalman" value="1" description="Three-state Kalman filter (altitude, vertical velocity, acceleration bias) predicted with the law&apos;s own command (default)"/>
+        <Item name="off" value="2" description="The law on the measured z and vz (v2; for a master that already feeds filtered estimates)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -113,7 +121,7 @@
     <ScalarVariable name="s" valueReference="10" description="Sliding variable of the selected law at the sample" causality="output" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="e" valueReference="11" description="Altitude error z - z_ref at the sample" causality="output" variability="discrete">
+    <ScalarVariable name="e" valueReference="11" description="Altitude error z_hat - z_ref at the sample (z - z_ref with observer = off)" causality="output" variability="discrete">
       <Real unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="saturated" valueReference="12" description="The unlimited thrust command was outside [thrust_min, thrust_max]" causality="output" variability="discrete">
@@ -203,6 +211,27 @@
     <ScalarVariable name="regressor" valueReference="40" description="Regressor rho of the mass law: desired (1, g + az_ref) or command (2, u_hat_1z as printed, v1)" causality="parameter" variability="tunable" initial="exact">
       <Enumeration declaredType="Regressor" start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="observer" valueReference="41" description="Front end of the law: kalman (1, three-state Kalman filter on z, vz) or off (2, the measured z, vz as in v2)" causality="parameter" variability="tunable" initial="exact">
+      <Enumeration declaredType="Observer" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="sigma_z" valueReference="42" description="Altitude measurement noise standard deviation the observer assumes" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m" min="1e-9" max="1e9" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="sigma_vz" valueReference="43" description="Vertical velocity measurement noise standard deviation the observer assumes" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s" min="1e-9" max="1e9" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_accel" valueReference="44" description="Observer process noise: intensity of the acceleration the command model misses (Q = q_accel^2*h on vz)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s1.5" min="0" max="1e9" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_bias" valueReference="45" description="Observer process noise: random-walk intensity of the acceleration bias (Q = q_bias^2*h on b_hat)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="m/s2.5" min="0" max="1e9" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="z_hat" valueReference="46" description="Altitude the law ran on at the sample: the observer&apos;s estimate (z with observer = off)" causality="output" variability="discrete">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="vz_hat" valueReference="47" description="Vertical velocity the law ran on at the sample: the observer&apos;s estimate (vz with observer = off)" causality="output" variability="discrete">
+      <Real unit="m/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -212,14 +241,18 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="8" dependencies="1 2 3 4 5 6 7 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="9" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="10" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="11" dependencies="1 2 3 4 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="12" dependencies="1 3 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41"/>
+      <Unknown index="8" dependencies="1 2 3 4 5 6 7 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="9" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="10" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="11" dependencies="1 2 3 4 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="12" dependencies="1 3 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 7 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="47" dependencies="1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
+      <Unknown index="48" dependencies="2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

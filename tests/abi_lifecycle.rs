@@ -33,6 +33,9 @@ const K1: u32 = 20;
 const G: u32 = 24;
 const M_HAT_START: u32 = 25;
 const D_HAT_START: u32 = 26;
+const OBSERVER: u32 = 41;
+const Z_HAT: u32 = 46;
+const VZ_HAT: u32 = 47;
 const OUTPUTS: [u32; 5] = [THRUST, M_HAT, D_HAT, S, E];
 
 // Probe value references (src/models/probe.rs).
@@ -241,6 +244,7 @@ fn tilt_compensation() {
     );
 }
 
+/// The v2 law's first two steps (`observer = off`: the law on the raw inputs, SPEC v2).
 #[test]
 fn first_two_steps_match_spec_by_hand() {
     // Table 2 defaults (SPEC section 1).
@@ -271,6 +275,7 @@ fn first_two_steps_match_spec_by_hand() {
     let thrust1 = m_hat1 * u1z - d_hat1;
 
     let inst = controller_in_init("by_hand");
+    assert_eq!(inst.set_integer(&[OBSERVER], &[2]), OK);
     assert_eq!(inst.set_real(&[Z, VZ, Z_REF], &[0.0, 0.1, 0.0]), OK);
     assert_eq!(inst.exit_init(), OK, "{}", inst.log_dump());
     let v = inst.reals(&OUTPUTS);
@@ -298,6 +303,65 @@ fn first_two_steps_match_spec_by_hand() {
     assert_close("d_hat(h)", x[2], d_hat1, 1e-12);
     assert_close("thrust(h)", x[0], thrust1, 1e-12);
     assert!(x[1] < m_hat0, "m_hat must decrease for s > 0, rho > 0");
+}
+
+/// The same two steps with the default observer (SPEC 2.i), its scalars worked out by hand: the
+/// first sample starts the filter at the measurement (the v2 numbers), the second predicts with
+/// the command of the first and updates with the unchanged measurement.
+#[test]
+fn first_two_steps_with_the_observer_by_hand() {
+    let (g, a0, b, beta, k1, k2, gamma1, gamma2) = (9.8f64, 10.0, 3.0f64, 1.5, 7.5, 8.0, 1.5, 2.0);
+    let (sz, svz, qa, qb) = (0.01f64, 0.02f64, 0.5f64, 2.0f64);
+    // The law at e = 0, e' (any), m_hat, d_hat; level; delta = 1, r = 3, az_ref = 0.
+    let law = |e: f64, ed: f64, m_hat: f64, d_hat: f64| -> (f64, f64) {
+        let a = a0 + (b.powf(ed.abs()) - 1.0) * ed.abs();
+        let s = ed + a * e + beta * e.signum() * e.abs().powi(3);
+        let d = beta * 3.0 * e * e * ed;
+        let reach = -k1 * s.abs().sqrt() * s.clamp(-1.0, 1.0) - k2 * s.asinh();
+        let u1z = g - a * ed - d + reach;
+        (m_hat * u1z - d_hat, s)
+    };
+    // First sample: x = (0, 0.1, 0), the law on the measurement.
+    let (thrust0, s0) = law(0.0, 0.1, 2.0, 0.0);
+    let (m_hat1, d_hat1) = (2.0 + H * (-gamma2 * s0 * g), H * gamma1 * s0);
+    // a_prev = (thrust*tilt + d_hat)/m_hat - g with the estimates of the first sample.
+    let acc = thrust0 / 2.0 - g;
+    let h = H;
+    let xm = [h * 0.1 + h * h / 2.0 * acc, 0.1 + h * acc, 0.0];
+    // P- = F diag(sz^2, svz^2, 1) F' + Q(h).
+    let (p00, p11, p22) = (sz * sz, svz * svz, 1.0);
+    let m00 = p00 + h * h * p11 + h.powi(4) / 4.0 * p22;
+    let m01 = h * p11 + h.powi(3) / 2.0 * p22;
+    let m02 = h * h / 2.0 * p22;
+    let m11 = p11 + h * h * p22 + qa * qa * h;
+    let m12 = h * p22;
+    let (s00, s01, s11) = (m00 + sz * sz, m01, m11 + svz * svz);
+    let det = s00 * s11 - s01 * s01;
+    let gain = |c0: f64, c1: f64| ((c0 * s11 - c1 * s01) / det, (c1 * s00 - c0 * s01) / det);
+    let (k00, k01) = gain(m00, m01);
+    let (k10, k11) = gain(m01, m11);
+    let _ = (m02, m12, qb); // the bias row does not reach z_hat, vz_hat at this sample
+    let (r0, r1) = (0.0 - xm[0], 0.1 - xm[1]);
+    let z_hat = xm[0] + k00 * r0 + k01 * r1;
+    let vz_hat = xm[1] + k10 * r0 + k11 * r1;
+    let (thrust1, _) = law(z_hat, vz_hat, m_hat1, d_hat1);
+
+    let inst = controller_in_init("observer_by_hand");
+    assert_eq!(inst.set_real(&[Z, VZ, Z_REF], &[0.0, 0.1, 0.0]), OK);
+    assert_eq!(inst.exit_init(), OK, "{}", inst.log_dump());
+    assert_eq!(inst.reals(&[Z_HAT, VZ_HAT]), vec![0.0, 0.1]);
+    assert_close("thrust(0)", inst.real(THRUST), thrust0, 1e-12);
+    assert_eq!(inst.do_step(0.0, H), OK, "{}", inst.log_dump());
+    assert_eq!(inst.reals(&[Z_HAT, VZ_HAT]), vec![0.0, 0.1]);
+    assert_close("thrust(0)", inst.real(THRUST), thrust0, 1e-12);
+    assert_eq!(inst.do_step(H, H), OK, "{}", inst.log_dump());
+    let got = inst.reals(&[Z_HAT, VZ_HAT, E, THRUST]);
+    assert_close("z_hat(h)", got[0], z_hat, 1e-12);
+    assert_close("vz_hat(h)", got[1], vz_hat, 1e-12);
+    assert_close("e(h)", got[2], z_hat, 1e-12);
+    assert_close("thrust(h)", got[3], thrust1, 1e-12);
+    // The command of the first sample decelerates (thrust0 < m_hat*g): the filter believes it.
+    assert!(acc < 0.0 && vz_hat < 0.1, "{acc} {vz_hat}");
 }
 
 #[test]

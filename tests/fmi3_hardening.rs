@@ -392,7 +392,31 @@ fn non_finite_and_out_of_range_values_are_discarded_and_nothing_is_set() {
     // Finite inputs of any size give finite outputs.
     assert_eq!(i.set_f64(&[z, vr_of::<C>("vz")], &[1e300, -1e300]), OK);
     assert_eq!(i.do_step(1e-3, 1e-3).0, OK);
-    for name in ["thrust", "m_hat", "d_hat", "s", "e"] {
+    for name in ["thrust", "m_hat", "d_hat", "s", "e", "z_hat", "vz_hat"] {
+        assert!(i.real(vr_of::<C>(name)).is_finite(), "{name}");
+    }
+    // The observer's parameters (SPEC 2.i): out of range or non-finite, refused naming the
+    // variable and its range; the previous value kept.
+    for (name, bad, range) in [
+        ("sigma_z", 0.0, "[0.000000001, 1000000000]"),
+        ("sigma_vz", -0.02, "[0.000000001, 1000000000]"),
+        ("q_accel", -1.0, "[0, 1000000000]"),
+        ("q_bias", f64::NAN, "[0, 1000000000]"),
+    ] {
+        let vr = vr_of::<C>(name);
+        let before = i.real(vr);
+        i.clear_log();
+        assert_eq!(i.set_f64(&[vr], &[bad]), DISCARD, "{name}");
+        let why = if bad.is_finite() {
+            format!("{name} = {bad} refused: outside {range}; nothing was set")
+        } else {
+            format!("{name} = {bad} refused: not a finite number (allowed: {range})")
+        };
+        assert!(i.log_contains(&why), "{}", i.log_dump());
+        assert_eq!(i.real(vr).to_bits(), before.to_bits(), "{name} kept");
+    }
+    assert_eq!(i.do_step(2e-3, 1e-3).0, OK);
+    for name in ["z_hat", "vz_hat"] {
         assert!(i.real(vr_of::<C>(name)).is_finite(), "{name}");
     }
     // An enumeration code that is no item is an fmi3Error naming the items, value kept.
@@ -441,6 +465,66 @@ fn fmu_states_round_trip_in_memory_and_as_bytes_into_another_instance() {
     for (i, mut s) in [(&c, cs), (&p, ps), (&c2, cs2), (&p2, ps2)] {
         assert_eq!(i.free_state(&mut s), OK);
         assert!(s.is_null());
+    }
+}
+
+/// The observer's state (SPEC 2.i: x, P, a_prev, h_prev, sampled) mid-flight under E1's RTK
+/// noise, both laws: restored in memory and from bytes into a fresh instance, the rest of the
+/// flight (z_hat, vz_hat and the thrust included) is bit-identical; the same point with the filter
+/// restarted (switched off for one step and on again) flies differently, so what the round trip
+/// carries matters.
+#[test]
+fn observer_state_round_trips_mid_flight_under_noise() {
+    let seed = 0x0b5e_0003;
+    for law in [1i64, 2] {
+        let noisy = |c: &Inst3<'_>, p: &Inst3<'_>, from: usize, to: usize| -> Vec<s2::Record> {
+            (from..to)
+                .map(|k| s2::step_with(c, p, k, Some(seed)))
+                .collect()
+        };
+        let (c, p) = (Inst3::new(controller()), Inst3::new(plant()));
+        s2::init_law(&c, &p, law);
+        noisy(&c, &p, 0, 1234);
+        let (mut cs, mut ps) = (ptr::null_mut(), ptr::null_mut());
+        assert_eq!(c.get_state(&mut cs), OK);
+        assert_eq!(p.get_state(&mut ps), OK);
+        let first = noisy(&c, &p, 1234, 1734);
+        // The observer is on (default) and filtering: z_hat differs from the noisy z it was given.
+        let z_hat = f64::from_bits(first[0][5]);
+        assert!(
+            z_hat.is_finite() && (z_hat - 5.0).abs() < 0.01,
+            "law {law}: {z_hat}"
+        );
+        assert_eq!(c.set_state(cs), OK);
+        assert_eq!(p.set_state(ps), OK);
+        assert_eq!(noisy(&c, &p, 1234, 1734), first, "law {law}: in memory");
+        let (s1, cb) = c.serialize(cs);
+        let (s2_, pb) = p.serialize(ps);
+        assert_eq!((s1, s2_), (OK, OK));
+        let (c2, p2) = (Inst3::new(controller()), Inst3::new(plant()));
+        let (mut cs2, mut ps2) = (ptr::null_mut(), ptr::null_mut());
+        assert_eq!(c2.deserialize(&cb, &mut cs2), OK, "{}", c2.log_dump());
+        assert_eq!(p2.deserialize(&pb, &mut ps2), OK, "{}", p2.log_dump());
+        assert_eq!(c2.set_state(cs2), OK);
+        assert_eq!(p2.set_state(ps2), OK);
+        assert_eq!(noisy(&c2, &p2, 1234, 1734), first, "law {law}: from bytes");
+        assert_eq!(c2.serialize(cs2).1, cb, "law {law}: bytes round trip");
+        // Switched off and on at the restored point, the filter restarts: another flight.
+        assert_eq!(c2.set_state(cs2), OK);
+        assert_eq!(p2.set_state(ps2), OK);
+        let obs = vr_of::<C>("observer");
+        assert_eq!(c2.set_i64(&[obs], &[2]), OK);
+        noisy(&c2, &p2, 1234, 1235);
+        assert_eq!(c2.set_i64(&[obs], &[1]), OK);
+        let restarted = noisy(&c2, &p2, 1235, 1734);
+        assert_ne!(
+            restarted,
+            first[1..],
+            "law {law}: the restart changes the flight"
+        );
+        for (i, mut s) in [(&c, cs), (&p, ps), (&c2, cs2), (&p2, ps2)] {
+            assert_eq!(i.free_state(&mut s), OK);
+        }
     }
 }
 

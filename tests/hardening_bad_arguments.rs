@@ -715,7 +715,7 @@ fn non_finite_reals_are_discarded_and_the_value_kept() {
                         &format!("{}: {phase}: vr {vr} = {bad}", f.name),
                         st,
                         DISCARD,
-                        "refused: not a finite number; nothing was set",
+                        "refused: not a finite number",
                     );
                 }
                 // All or nothing: a good value beside the bad one is not applied either.
@@ -827,6 +827,76 @@ fn out_of_range_values_and_enumerations_are_discarded() {
         inst.reals(&[pvr::M_START, pvr::G, pvr::INTERNAL_STEP, pvr::MOTOR_TAU]),
         vec![2.0, 9.8, 1e-3, 0.0]
     );
+}
+
+/// The observer's parameters (SPEC 2.i): sigma_z, sigma_vz <= 0 (below their 1 nm floor),
+/// negative q_accel, q_bias, and non-finite values are refused with a Discard naming the
+/// variable and the allowed range, before and after initialization (they are tunable); the
+/// previous value is kept and the instance goes on. The observer code 3 is no item (Error).
+#[test]
+fn observer_parameters_out_of_range_are_refused_naming_the_range() {
+    let f = &both()[0];
+    let cases: [(u32, &str, f64, &str); 4] = [
+        (cvr::SIGMA_Z, "sigma_z", 0.01, "[0.000000001, 1000000000]"),
+        (cvr::SIGMA_VZ, "sigma_vz", 0.02, "[0.000000001, 1000000000]"),
+        (cvr::Q_ACCEL, "q_accel", 0.5, "[0, 1000000000]"),
+        (cvr::Q_BIAS, "q_bias", 2.0, "[0, 1000000000]"),
+    ];
+    for phase in ["initializationMode", "stepComplete"] {
+        let inst = if phase == "stepComplete" {
+            initialized(f, "observer")
+        } else {
+            in_init(f, "observer")
+        };
+        for (vr, name, default, range) in cases {
+            let sigma = name.starts_with("sigma");
+            let mut bads = vec![
+                -1.0,
+                -1e-300,
+                1e10,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            if sigma {
+                bads.extend([0.0, -0.0, 1e-10]);
+            }
+            for bad in bads {
+                inst.clear_log();
+                let st = inst.set_real(&[vr], &[bad]);
+                let why = if bad.is_finite() {
+                    format!("{name} = {bad} refused: outside {range}; nothing was set")
+                } else {
+                    format!("{name} = {bad} refused: not a finite number (allowed: {range})")
+                };
+                refused(
+                    &inst,
+                    &format!("{phase}: {name} = {bad}"),
+                    st,
+                    DISCARD,
+                    &why,
+                );
+                assert_eq!(inst.real(vr), default, "{phase}: {name} kept");
+            }
+            // The edges are accepted: q_* = 0 (no process noise), sigma_* at the 1 nm floor.
+            let edge = if sigma { 1e-9 } else { 0.0 };
+            assert_eq!(inst.set_real(&[vr], &[edge]), OK, "{}", inst.log_dump());
+            assert_eq!(inst.set_real(&[vr], &[default]), OK);
+        }
+        let st = inst.set_integer(&[cvr::OBSERVER], &[3]);
+        refused(
+            &inst,
+            &format!("{phase}: observer = 3"),
+            st,
+            ERROR,
+            "observer = 3 refused: no item of Observer (allowed: kalman=1, off=2); observer keeps 1",
+        );
+    }
+    // The instance steps on with the kept values.
+    let inst = initialized(f, "observer-steps");
+    assert_eq!(inst.set_real(&[cvr::SIGMA_Z], &[0.0]), DISCARD);
+    assert_eq!(inst.do_step(0.0, 1e-3), OK, "{}", inst.log_dump());
+    assert!(inst.real(cvr::Z_HAT).is_finite());
 }
 
 #[test]

@@ -359,16 +359,20 @@ fn refusals<M: Model>(
     nan_value[first_real..first_real + 8].copy_from_slice(&f64::INFINITY.to_bits().to_le_bytes());
     fix_crc(&mut nan_value);
     let mut nan_hidden = bytes.clone();
-    let hidden_at = bytes.len()
-        - 4
-        - if name == "AltitudeController" {
-            25
-        } else {
-            // 13 states, then Model Exchange's mass (f64) and resting flag (u8)
-            13 * 8 + 8 + 1
-        };
+    // The controller's hidden state: m_hat, d_hat, I, the tilt flag, then the observer's x (3),
+    // P (9), a_prev, h_prev and its flag (138 bytes); the plant's: 13 states, then Model
+    // Exchange's mass (f64) and resting flag (u8).
+    let ctrl = name == "AltitudeController";
+    let hidden_at = bytes.len() - 4 - if ctrl { 17 * 8 + 2 } else { 13 * 8 + 8 + 1 };
     nan_hidden[hidden_at..hidden_at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
     fix_crc(&mut nan_hidden);
+    // The controller's observer: an infinite z_hat (x[0], after m_hat, d_hat, I and the flag).
+    let mut inf_filter = bytes.clone();
+    if ctrl {
+        let x0 = hidden_at + 3 * 8 + 1;
+        inf_filter[x0..x0 + 8].copy_from_slice(&f64::INFINITY.to_bits().to_le_bytes());
+        fix_crc(&mut inf_filter);
+    }
 
     let mut cases: Vec<(String, Vec<u8>, &str)> = vec![
         (
@@ -413,6 +417,31 @@ fn refusals<M: Model>(
             "not finite",
         ),
     ];
+    if ctrl {
+        cases.push((
+            "infinite observer state, valid CRC".into(),
+            inf_filter,
+            "observer state x = inf is not finite",
+        ));
+        // A state written by the v2 controller (its GUID; its hidden state had no observer) is
+        // another model's: the GUID identifies the hidden layout.
+        let (v3, v2) = (
+            AltitudeController::INFO.guid.as_bytes(),
+            b"{9d3e7a52-4c1b-4f08-a6d2-7e51b0c8f3a9}",
+        );
+        assert_eq!(v3.len(), v2.len());
+        let at = (0..bytes.len() - v3.len())
+            .find(|&i| &bytes[i..i + v3.len()] == v3)
+            .expect("the GUID in the header");
+        let mut old = bytes.clone();
+        old[at..at + v2.len()].copy_from_slice(v2);
+        fix_crc(&mut old);
+        cases.push((
+            "the v2 controller's GUID, valid CRC".into(),
+            old,
+            "state belongs to another model",
+        ));
+    }
     let mut rng = SplitMix64(0xb17f_11b5 ^ bytes.len() as u64);
     for _ in 0..12 {
         let bit = rng.below(bytes.len() as u64 * 8) as usize;

@@ -16,6 +16,7 @@ use hoverload::models::controller::AltitudeController;
 use hoverload::models::controller::law::{
     self, Adaptation, AntiWindup, DerivativeForm, Inputs, Law, Params, Regressor, States,
 };
+use hoverload::models::controller::observer::{Observer, Tuning};
 use hoverload::models::plant::QuadrotorPlant;
 use proptest::prelude::*;
 use proptest::test_runner::Config;
@@ -41,6 +42,7 @@ struct CtrlParams {
     adaptation: i32,
     anti_windup: i32,
     regressor: i32,
+    observer: i32,
     /// (vr, value) of every Real parameter.
     reals: Vec<(u32, f64)>,
 }
@@ -104,6 +106,17 @@ impl CtrlParams {
             thrust_min: g(cvr::THRUST_MIN),
             thrust_max: g(cvr::THRUST_MAX),
             cos_tilt_min: g(cvr::COS_TILT_MIN),
+            observer: if self.observer == 2 {
+                Observer::Off
+            } else {
+                Observer::Kalman
+            },
+            tuning: Tuning {
+                sigma_z: g(cvr::SIGMA_Z),
+                sigma_vz: g(cvr::SIGMA_VZ),
+                q_accel: g(cvr::Q_ACCEL),
+                q_bias: g(cvr::Q_BIAS),
+            },
         };
         let st = States {
             m_hat: g(cvr::M_HAT_START),
@@ -148,8 +161,12 @@ fn ctrl_params() -> impl Strategy<Value = CtrlParams> {
         (-1e3..100.0f64, 0.0..1e6f64), // thrust_min, thrust_max - thrust_min
         1e-3..1.0f64,     // cos_tilt_min
     );
-    let codes = (1..=2i32, 1..=2i32, 1..=3i32, 1..=2i32, 1..=2i32);
-    (codes, gains, rest).prop_map(|((law, df, ad, aw, rg), gains, rest)| {
+    // The observer's tuning over its whole range (SPEC 2.i), its ends included.
+    let sigma = || prop_oneof![6 => 1e-4..1.0f64, 1 => Just(1e-9), 1 => Just(1e9)];
+    let intensity = || prop_oneof![6 => 0.0..20.0f64, 1 => Just(0.0), 1 => Just(1e9)];
+    let tuning = (sigma(), sigma(), intensity(), intensity());
+    let codes = (1..=2i32, 1..=2i32, 1..=3i32, 1..=2i32, 1..=2i32, 1..=2i32);
+    (codes, gains, rest, tuning).prop_map(|((law, df, ad, aw, rg, ob), gains, rest, tuning)| {
         let (a0, b, beta, p, q, delta, k1, k2, gamma1, gamma2) = gains;
         let (g, mhs, dhs, mmin, mmax, floor, (bst, k3, k4, mnom), (tmin, span), ctm) = rest;
         CtrlParams {
@@ -158,6 +175,7 @@ fn ctrl_params() -> impl Strategy<Value = CtrlParams> {
             adaptation: ad,
             anti_windup: aw,
             regressor: rg,
+            observer: ob,
             reals: vec![
                 (cvr::A0, a0),
                 (cvr::B, b),
@@ -182,6 +200,10 @@ fn ctrl_params() -> impl Strategy<Value = CtrlParams> {
                 (cvr::THRUST_MIN, tmin),
                 (cvr::THRUST_MAX, tmin + span),
                 (cvr::COS_TILT_MIN, ctm),
+                (cvr::SIGMA_Z, tuning.0),
+                (cvr::SIGMA_VZ, tuning.1),
+                (cvr::Q_ACCEL, tuning.2),
+                (cvr::Q_BIAS, tuning.3),
             ],
         }
     })
@@ -231,7 +253,15 @@ const INPUTS: [u32; 7] = [
     cvr::PHI,
     cvr::THETA,
 ];
-const OUTPUTS: [u32; 5] = [cvr::THRUST, cvr::M_HAT, cvr::D_HAT, cvr::S, cvr::E];
+const OUTPUTS: [u32; 7] = [
+    cvr::THRUST,
+    cvr::M_HAT,
+    cvr::D_HAT,
+    cvr::S,
+    cvr::E,
+    cvr::Z_HAT,
+    cvr::VZ_HAT,
+];
 
 fn ctrl_guid() -> &'static str {
     AltitudeController::INFO.guid
@@ -241,9 +271,9 @@ fn plant_guid() -> &'static str {
     QuadrotorPlant::INFO.guid
 }
 
-/// The checks on one set of controller outputs [thrust, m_hat, d_hat, s, e].
+/// The checks on one set of controller outputs [thrust, m_hat, d_hat, s, e, z_hat, vz_hat].
 fn check_outputs(out: &[f64], tmin: f64, tmax: f64, when: &str) -> Result<(), TestCaseError> {
-    let names = ["thrust", "m_hat", "d_hat", "s", "e"];
+    let names = ["thrust", "m_hat", "d_hat", "s", "e", "z_hat", "vz_hat"];
     for (n, v) in names.iter().zip(out) {
         prop_assert!(
             v.is_finite(),
@@ -269,6 +299,7 @@ fn controller_with(params: &CtrlParams, first: &[f64; 7]) -> Result<Instance, Te
         params.adaptation,
         params.anti_windup,
         params.regressor,
+        params.observer,
     ];
     let vrs = [
         cvr::LAW,
@@ -276,6 +307,7 @@ fn controller_with(params: &CtrlParams, first: &[f64; 7]) -> Result<Instance, Te
         cvr::ADAPTATION,
         cvr::ANTI_WINDUP,
         cvr::REGRESSOR,
+        cvr::OBSERVER,
     ];
     prop_assert_eq!(c.set_integer(&vrs, &ints), OK, "{}", c.log_dump());
     for &(vr, v) in &params.reals {
@@ -313,7 +345,7 @@ proptest! {
     ) {
         let (tmin, tmax) = (params.get(cvr::THRUST_MIN), params.get(cvr::THRUST_MAX));
         let c = controller_with(&params, &first)?;
-        let mut out = [0.0; 5];
+        let mut out = [0.0; 7];
         prop_assert_eq!(c.get_real_into(&OUTPUTS, &mut out), OK);
         check_outputs(&out, tmin, tmax, "after exitInit")?;
         let mut t = 0.0;

@@ -164,8 +164,8 @@ fn sixty_four_loops_on_eight_threads_are_bit_identical_to_sequential() {
     assert_eq!(hashes.len(), LOOPS, "two loops flew identical trajectories");
     // And they fly: back at 5 m 10 s after the event, carrying 2.0 + 1.0 + 0.01 i kg.
     for (i, (_, last)) in sequential.iter().enumerate() {
-        let z = f64::from_bits(last[5]);
-        let mass = f64::from_bits(last[8]);
+        let z = f64::from_bits(last[7]);
+        let mass = f64::from_bits(last[10]);
         assert!((z - 5.0).abs() < 0.05, "loop {i}: z = {z} at the end");
         assert!(
             (mass - (3.0 + 0.01 * i as f64)).abs() < 1e-12,

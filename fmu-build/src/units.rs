@@ -25,6 +25,8 @@ pub const UNITS: &[(&str, Exponents)] = &[
     ("rad/s2", Some([0, 0, -2, 1])),
     ("N/s", Some([1, 1, -3, 0])),
     ("m0.5/s1.5", None),
+    ("m/s1.5", None),
+    ("m/s2.5", None),
 ];
 
 pub fn lookup(name: &str) -> Option<Exponents> {

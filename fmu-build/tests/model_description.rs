@@ -111,7 +111,16 @@ fn controller_description_has_the_spec_interface() {
     );
     assert_eq!(
         names("output"),
-        ["thrust", "m_hat", "d_hat", "s", "e", "saturated"]
+        [
+            "thrust",
+            "m_hat",
+            "d_hat",
+            "s",
+            "e",
+            "saturated",
+            "z_hat",
+            "vz_hat"
+        ]
     );
     let params = [
         "law",
@@ -142,6 +151,11 @@ fn controller_description_has_the_spec_interface() {
         "cos_tilt_min",
         "anti_windup",
         "regressor",
+        "observer",
+        "sigma_z",
+        "sigma_vz",
+        "q_accel",
+        "q_bias",
     ];
     let mut got = names("parameter");
     got.sort();
@@ -160,6 +174,7 @@ fn controller_description_has_the_spec_interface() {
         "adaptation",
         "anti_windup",
         "regressor",
+        "observer",
     ] {
         assert_eq!(
             vars.iter().find(|v| v.0 == e).unwrap().3,
@@ -184,7 +199,8 @@ fn controller_description_has_the_spec_interface() {
         }
     }
 
-    // ModelStructure: Outputs and InitialUnknowns list exactly the outputs (indices 8..=13).
+    // ModelStructure: Outputs and InitialUnknowns list exactly the outputs (indices 8..=13, and
+    // the v3 z_hat, vz_hat after the parameters: 47, 48).
     let structure_start = els.iter().position(|(n, _)| n == "ModelStructure").unwrap();
     let mut section = "";
     let (mut outputs, mut initial) = (Vec::new(), Vec::new());
@@ -202,11 +218,12 @@ fn controller_description_has_the_spec_interface() {
             _ => {}
         }
     }
-    assert_eq!(outputs, [8, 9, 10, 11, 12, 13]);
-    assert_eq!(initial, [8, 9, 10, 11, 12, 13]);
+    assert_eq!(outputs, [8, 9, 10, 11, 12, 13, 47, 48]);
+    assert_eq!(initial, [8, 9, 10, 11, 12, 13, 47, 48]);
     // In initialization mode thrust depends on all seven inputs, e on z and z_ref only, m_hat on
-    // no input (each also on the parameters, indices 14..=41); after it (Outputs) nothing depends
-    // directly on an input (sample and hold).
+    // no input, z_hat on z and vz_hat on vz (the observer's x = (z, vz, 0) there; each also on
+    // the parameters, indices 14..=46); after it (Outputs) nothing depends directly on an input
+    // (sample and hold).
     let deps = |section: &str, idx: &str| -> String {
         let start = els.iter().position(|(n, _)| n == section).unwrap();
         els[start..]
@@ -216,7 +233,7 @@ fn controller_description_has_the_spec_interface() {
             .unwrap()
             .to_owned()
     };
-    let params: Vec<String> = (14..=41).map(|i| i.to_string()).collect();
+    let params: Vec<String> = (14..=46).map(|i| i.to_string()).collect();
     let with_params = |inputs: &str| {
         let mut v: Vec<String> = inputs.split_whitespace().map(str::to_owned).collect();
         v.extend(params.iter().cloned());
@@ -225,7 +242,9 @@ fn controller_description_has_the_spec_interface() {
     assert_eq!(deps("InitialUnknowns", "8"), with_params("1 2 3 4 5 6 7"));
     assert_eq!(deps("InitialUnknowns", "12"), with_params("1 3"));
     assert_eq!(deps("InitialUnknowns", "9"), with_params(""));
-    for idx in ["8", "9", "10", "11", "12", "13"] {
+    assert_eq!(deps("InitialUnknowns", "47"), with_params("1"));
+    assert_eq!(deps("InitialUnknowns", "48"), with_params("2"));
+    for idx in ["8", "9", "10", "11", "12", "13", "47", "48"] {
         assert_eq!(
             deps("Outputs", idx),
             "",
@@ -424,9 +443,10 @@ fn fmi3_controller_description_has_the_standard_form() {
         items("Adaptation"),
         pairs(&[("boundary_layer", "1"), ("always", "2"), ("off", "3")])
     );
-    // ModelStructure by value reference: the outputs (vr 7..=12) with no direct feedthrough,
-    // and in Initialization Mode thrust on all seven inputs (vr 0..=6), e on z and z_ref, each
-    // also on every parameter (vr 13..=40: SPEC 3's 28, anti_windup and regressor the last).
+    // ModelStructure by value reference: the outputs (vr 7..=12, and z_hat, vz_hat at 46, 47) with
+    // no direct feedthrough, and in Initialization Mode thrust on all seven inputs (vr 0..=6), e on
+    // z and z_ref, each also on every parameter (vr 13..=45: SPEC 3's 33, v2's anti_windup and
+    // regressor, then v3's observer, sigma_z, sigma_vz, q_accel, q_bias).
     let unknowns = |element: &str| -> Vec<(String, String)> {
         els.iter()
             .filter(|(n, _)| n == element)
@@ -441,17 +461,19 @@ fn fmi3_controller_description_has_the_standard_form() {
     let outputs = unknowns("Output");
     assert_eq!(
         outputs.iter().map(|o| o.0.as_str()).collect::<Vec<_>>(),
-        ["7", "8", "9", "10", "11", "12"]
+        ["7", "8", "9", "10", "11", "12", "46", "47"]
     );
     assert!(outputs.iter().all(|o| o.1.is_empty()));
     let initial = unknowns("InitialUnknown");
-    let params: Vec<String> = (13..=40).map(|i| i.to_string()).collect();
+    let params: Vec<String> = (13..=45).map(|i| i.to_string()).collect();
     let with_params = |inputs: &[u32]| {
         let mut v: Vec<String> = inputs.iter().map(u32::to_string).collect();
         v.extend(params.iter().cloned());
         v.join(" ")
     };
-    assert_eq!(initial.len(), 6);
+    assert_eq!(initial.len(), 8);
+    assert_eq!(initial[6], ("46".into(), with_params(&[0])));
+    assert_eq!(initial[7], ("47".into(), with_params(&[1])));
     assert_eq!(
         initial[0],
         ("7".into(), with_params(&[0, 1, 2, 3, 4, 5, 6]))

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="AltitudeController" instantiationToken="{9d3e7a52-4c1b-4f08-a6d2-7e51b0c8f3a9}" description="Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="AltitudeController" instantiationToken="{3b8f1e6c-d2a7-4c59-9e04-5f7a2c61b8d3}" description="Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline" author="Hoverload" version="0.1.0" generationTool="Hoverload fmu-build 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="AltitudeController" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -36,6 +36,8 @@
     <Unit name="m/s3">
       <BaseUnit m="1" s="-3"/>
     </Unit>
+    <Unit name="m/s1.5"/>
+    <Unit name="m/s2.5"/>
     <Unit name="s">
       <BaseUnit s="1"/>
     </Unit>
@@ -62,6 +64,10 @@
       <Item name="desired" value="1" description="rho = g + az_ref, on the reference trajectory: unbiased by sensor noise (default)"/>
       <Item name="command" value="2" description="rho = u_hat_1z, eq. 26 as printed (v1; sensor noise makes m_hat drift up)"/>
     </EnumerationType>
+    <EnumerationType name="Observer" description="State observer in front of the law: what z and vz the law runs on">
+      <Item name="kalman" value="1" description="Three-state Kalman filter (altitude, vertical velocity, acceleration bias) predicted with the law&apos;s own command (default)"/>
+      <Item name="off" value="2" description="The law on the measured z and vz (v2; for a master that already feeds filtered estimates)"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle and step events (instantiation, mode changes, resets, state restores)"/>
@@ -73,7 +79,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="41" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="48" description="Simulation time (the independent variable)" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="z" valueReference="0" description="Measured altitude (up positive)" causality="input" variability="continuous" initial="exact" unit="m" start="0"/>
     <Float64 name="vz" valueReference="1" description="Measured vertical velocity" causality="input" variability="continuous" initial="exact" unit="m/s" start="0"/>
     <Float64 name="z_ref" valueReference="2" description="Reference altitude" causality="input" variability="continuous" initial="exact" unit="m" start="0"/>
@@ -85,7 +91,7 @@
     <Float64 name="m_hat" valueReference="8" description="Mass estimate used for the held thrust (a total thrust-bias estimate, see documentation; m_nominal under stsmc)" causality="output" variability="discrete" initial="calculated" unit="kg"/>
     <Float64 name="d_hat" valueReference="9" description="Vertical disturbance estimate used for the held thrust (0 under stsmc)" causality="output" variability="discrete" initial="calculated" unit="N"/>
     <Float64 name="s" valueReference="10" description="Sliding variable of the selected law at the sample" causality="output" variability="discrete" initial="calculated" unit="m/s"/>
-    <Float64 name="e" valueReference="11" description="Altitude error z - z_ref at the sample" causality="output" variability="discrete" initial="calculated" unit="m"/>
+    <Float64 name="e" valueReference="11" description="Altitude error z_hat - z_ref at the sample (z - z_ref with observer = off)" causality="output" variability="discrete" initial="calculated" unit="m"/>
     <Boolean name="saturated" valueReference="12" description="The unlimited thrust command was outside [thrust_min, thrust_max]" causality="output" variability="discrete" initial="calculated"/>
     <Enumeration name="law" valueReference="13" description="Control law: lrsmc (1) or stsmc (2)" causality="parameter" variability="fixed" initial="exact" declaredType="Law" start="1"/>
     <Float64 name="a0" valueReference="14" description="Constant part of the learning-rate coefficient a = a0 + alpha*|e&apos;| (eq. 5)" causality="parameter" variability="tunable" initial="exact" unit="1/s" min="0" start="10"/>
@@ -115,6 +121,13 @@
     <Float64 name="cos_tilt_min" valueReference="38" description="Floor of cos(phi)*cos(theta) in the tilt compensation" causality="parameter" variability="tunable" initial="exact" unit="1" min="0.001" max="1" start="0.5"/>
     <Enumeration name="anti_windup" valueReference="39" description="Estimators at a thrust limit: freeze (1, held while the limit is pushed into) or off (2, v1)" causality="parameter" variability="tunable" initial="exact" declaredType="AntiWindup" start="1"/>
     <Enumeration name="regressor" valueReference="40" description="Regressor rho of the mass law: desired (1, g + az_ref) or command (2, u_hat_1z as printed, v1)" causality="parameter" variability="tunable" initial="exact" declaredType="Regressor" start="1"/>
+    <Enumeration name="observer" valueReference="41" description="Front end of the law: kalman (1, three-state Kalman filter on z, vz) or off (2, the measured z, vz as in v2)" causality="parameter" variability="tunable" initial="exact" declaredType="Observer" start="1"/>
+    <Float64 name="sigma_z" valueReference="42" description="Altitude measurement noise standard deviation the observer assumes" causality="parameter" variability="tunable" initial="exact" unit="m" min="1e-9" max="1e9" start="0.01"/>
+    <Float64 name="sigma_vz" valueReference="43" description="Vertical velocity measurement noise standard deviation the observer assumes" causality="parameter" variability="tunable" initial="exact" unit="m/s" min="1e-9" max="1e9" start="0.02"/>
+    <Float64 name="q_accel" valueReference="44" description="Observer process noise: intensity of the acceleration the command model misses (Q = q_accel^2*h on vz)" causality="parameter" variability="tunable" initial="exact" unit="m/s1.5" min="0" max="1e9" start="0.5"/>
+    <Float64 name="q_bias" valueReference="45" description="Observer process noise: random-walk intensity of the acceleration bias (Q = q_bias^2*h on b_hat)" causality="parameter" variability="tunable" initial="exact" unit="m/s2.5" min="0" max="1e9" start="2"/>
+    <Float64 name="z_hat" valueReference="46" description="Altitude the law ran on at the sample: the observer&apos;s estimate (z with observer = off)" causality="output" variability="discrete" initial="calculated" unit="m"/>
+    <Float64 name="vz_hat" valueReference="47" description="Vertical velocity the law ran on at the sample: the observer&apos;s estimate (vz with observer = off)" causality="output" variability="discrete" initial="calculated" unit="m/s"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="7" dependencies=""/>
@@ -123,11 +136,15 @@
     <Output valueReference="10" dependencies=""/>
     <Output valueReference="11" dependencies=""/>
     <Output valueReference="12" dependencies=""/>
-    <InitialUnknown valueReference="7" dependencies="0 1 2 3 4 5 6 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
-    <InitialUnknown valueReference="8" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
-    <InitialUnknown valueReference="9" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
-    <InitialUnknown valueReference="10" dependencies="0 1 2 3 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
-    <InitialUnknown valueReference="11" dependencies="0 2 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
-    <InitialUnknown valueReference="12" dependencies="0 1 2 3 4 5 6 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40"/>
+    <Output valueReference="46" dependencies=""/>
+    <Output valueReference="47" dependencies=""/>
+    <InitialUnknown valueReference="7" dependencies="0 1 2 3 4 5 6 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="8" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="9" dependencies="13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="10" dependencies="0 1 2 3 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="11" dependencies="0 2 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="12" dependencies="0 1 2 3 4 5 6 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="46" dependencies="0 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+    <InitialUnknown valueReference="47" dependencies="1 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -729,7 +729,11 @@ pub fn check_real<M>(kind: &Kind<M>, x: f64) -> Result<(), String> {
     match kind {
         Kind::Real { min, max, .. } => {
             if !x.is_finite() {
-                Err("not a finite number".into())
+                if min.is_finite() || max.is_finite() {
+                    Err(format!("not a finite number (allowed: [{min}, {max}])"))
+                } else {
+                    Err("not a finite number".into())
+                }
             } else if x < *min || x > *max {
                 Err(format!("outside [{min}, {max}]"))
             } else {

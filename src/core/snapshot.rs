@@ -13,7 +13,7 @@
 //! | 1 + 1 | the layer's state-machine phase, flags (bit 0: outputs stale, bit 1: terminate requested, bit 2: a Model Exchange instance) |
 //! | 8 × 3 | time, last successful time, start time (f64 bits) |
 //! | ... | every table variable in table order: Real f64, Integer/Enumeration i32, Boolean u8, String u32 length + bytes |
-//! | ... | the model's hidden state ([`crate::core::Model::write_hidden`]) |
+//! | ... | the model's hidden state ([`crate::core::Model::write_hidden`]; its layout belongs to the GUID above: a model that changes it changes its GUID, so an older state is refused as foreign) |
 //! | 4 | CRC-32 (IEEE) of all preceding bytes |
 //!
 //! Foreign, truncated, corrupted or older bytes are refused; nothing is applied unless the whole

@@ -518,9 +518,16 @@ pub mod s2 {
     use hoverload::models::controller::AltitudeController as C;
     use hoverload::models::plant::QuadrotorPlant as P;
 
-    pub type Record = [u64; 12];
+    /// thrust, m_hat, d_hat, s, e, z_hat, vz_hat, then the plant's z, vz, az, mass, d, phi,
+    /// theta, as bits.
+    pub type Record = [u64; 14];
 
     pub fn init(ctrl: &Inst3<'_>, plant: &Inst3<'_>) {
+        init_law(ctrl, plant, 1);
+    }
+
+    /// S2's set-up with the controller's `law` (1: lrsmc, 2: stsmc).
+    pub fn init_law(ctrl: &Inst3<'_>, plant: &Inst3<'_>, law: i64) {
         let ok = |what: &str, i: &Inst3<'_>, s: fmi3Status| {
             assert!(s == OK, "{what}: {s}: {}", i.log_dump());
         };
@@ -539,7 +546,7 @@ pub mod s2 {
         let (s, y) = plant.get_f64(&plant_sensors());
         ok("plant get", plant, s);
         ok("ctrl enterInit", ctrl, ctrl.enter_init(0.0, None));
-        ok("law", ctrl, ctrl.set_i64(&[vr_of::<C>("law")], &[1]));
+        ok("law", ctrl, ctrl.set_i64(&[vr_of::<C>("law")], &[law]));
         for (name, v) in [("m_hat_start", 2.0), ("z_ref", 5.0)] {
             ok(name, ctrl, ctrl.set_f64(&[vr_of::<C>(name)], &[v]));
         }
@@ -557,10 +564,37 @@ pub mod s2 {
 
     /// Step `k` (from t = k * 1 ms).
     pub fn step(ctrl: &Inst3<'_>, plant: &Inst3<'_>, k: usize) -> Record {
+        step_with(ctrl, plant, k, None)
+    }
+
+    /// E1's RTK noise (0.01 m, 0.02 m/s) at step `k` of `seed`: a pure function of both, so a
+    /// run continued from restored states sees the same noise.
+    pub fn noise_at(seed: u64, k: usize) -> (f64, f64) {
+        let mut state = seed ^ (k as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        let mut uniform = || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (u1, u2) = (uniform(), uniform());
+        let r = (-2.0 * u1.ln()).sqrt();
+        let a = 2.0 * std::f64::consts::PI * u2;
+        (0.01 * r * a.cos(), 0.02 * r * a.sin())
+    }
+
+    /// Step `k`, with the noise of `noise` (a seed) added to what the controller measures.
+    pub fn step_with(ctrl: &Inst3<'_>, plant: &Inst3<'_>, k: usize, noise: Option<u64>) -> Record {
         let h = 1e-3;
         let tc = k as f64 * h;
-        let (s, y) = plant.get_f64(&plant_sensors());
+        let (s, mut y) = plant.get_f64(&plant_sensors());
         assert_eq!(s, OK);
+        if let Some(seed) = noise {
+            let (nz, nvz) = noise_at(seed, k);
+            y[0] += nz;
+            y[1] += nvz;
+        }
         assert_eq!(ctrl.set_f64(&ctrl_inputs(), &y), OK);
         let (s, flags, last) = ctrl.do_step(tc, h);
         assert_eq!(
@@ -570,7 +604,8 @@ pub mod s2 {
             ctrl.log_dump()
         );
         assert_eq!(last, tc + h);
-        let (s, u) = ctrl.get_f64(&["thrust", "m_hat", "d_hat", "s", "e"].map(vr_of::<C>));
+        let (s, u) = ctrl
+            .get_f64(&["thrust", "m_hat", "d_hat", "s", "e", "z_hat", "vz_hat"].map(vr_of::<C>));
         assert_eq!(s, OK);
         assert_eq!(plant.set_f64(&[vr_of::<P>("thrust")], &u[..1]), OK);
         let (s, flags, _) = plant.do_step(tc, h);
@@ -582,7 +617,7 @@ pub mod s2 {
         );
         let (s, p) = plant.get_f64(&["z", "vz", "az", "mass", "d", "phi", "theta"].map(vr_of::<P>));
         assert_eq!(s, OK);
-        let mut r = [0u64; 12];
+        let mut r = [0u64; 14];
         for (o, v) in r.iter_mut().zip(u.iter().chain(p.iter())) {
             *o = v.to_bits();
         }

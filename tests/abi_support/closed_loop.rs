@@ -52,6 +52,13 @@ pub mod cvr {
     pub const COS_TILT_MIN: u32 = 38;
     pub const ANTI_WINDUP: u32 = 39;
     pub const REGRESSOR: u32 = 40;
+    pub const OBSERVER: u32 = 41;
+    pub const SIGMA_Z: u32 = 42;
+    pub const SIGMA_VZ: u32 = 43;
+    pub const Q_ACCEL: u32 = 44;
+    pub const Q_BIAS: u32 = 45;
+    pub const Z_HAT: u32 = 46;
+    pub const VZ_HAT: u32 = 47;
     /// Every constant above with its FMI name (for the drift check).
     pub const NAMES: &[(&str, u32)] = &[
         ("z", Z),
@@ -95,6 +102,13 @@ pub mod cvr {
         ("cos_tilt_min", COS_TILT_MIN),
         ("anti_windup", ANTI_WINDUP),
         ("regressor", REGRESSOR),
+        ("observer", OBSERVER),
+        ("sigma_z", SIGMA_Z),
+        ("sigma_vz", SIGMA_VZ),
+        ("q_accel", Q_ACCEL),
+        ("q_bias", Q_BIAS),
+        ("z_hat", Z_HAT),
+        ("vz_hat", VZ_HAT),
     ];
 }
 
@@ -201,9 +215,9 @@ pub mod pvr {
     ];
 }
 
-/// Values recorded per step: thrust, m_hat, d_hat, s, e of the controller, then z, vz, az, mass,
-/// d, phi, theta of the plant, as bits.
-pub const REC: usize = 12;
+/// Values recorded per step: thrust, m_hat, d_hat, s, e, z_hat, vz_hat of the controller, then
+/// z, vz, az, mass, d, phi, theta of the plant, as bits.
+pub const REC: usize = 14;
 pub type Record = [u64; REC];
 
 /// One closed-loop scenario: the parameters and initial inputs of both FMUs (set in
@@ -345,9 +359,17 @@ impl Scenario {
         if st != OK {
             self.expect(&format!("ctrl doStep {k} at t = {tc}"), ctrl, st);
         }
-        let mut u = [0.0; 5];
+        let mut u = [0.0; 7];
         let st = ctrl.get_real_into(
-            &[cvr::THRUST, cvr::M_HAT, cvr::D_HAT, cvr::S, cvr::E],
+            &[
+                cvr::THRUST,
+                cvr::M_HAT,
+                cvr::D_HAT,
+                cvr::S,
+                cvr::E,
+                cvr::Z_HAT,
+                cvr::VZ_HAT,
+            ],
             &mut u,
         );
         self.expect("ctrl getReal", ctrl, st);

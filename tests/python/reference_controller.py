@@ -24,6 +24,16 @@ choices where SPEC is open:
   or T < thrust_min and push < 0, m_hat and d_hat are not updated this step (m_hat is still
   clamped to its bounds).  stsmc: I is not updated if T > thrust_max and s < 0, or
   T < thrust_min and s > 0.  2 (off): always updated (v1).
+- observer (SPEC 2.i, v3): 1 (kalman) the law runs on z_hat, vz_hat of a three-state Kalman filter
+  x = (z_hat, vz_hat, b_hat); 2 (off) on the measured z, vz (v2).  At the first step after
+  initialize() (or the first with the observer on after steps with it off): x = (z, vz, 0),
+  P = diag(sigma_z^2, sigma_vz^2, 1).  At every later step: predict with the previous step's
+  length h_prev and commanded acceleration a_prev, x- = F x + Gu a_prev, P- = F P F' + Q, then
+  update with y = (z, vz): S = H P- H' + Rm, K = P- H' S^-1, x = x- + K (y - H x-),
+  P = (I - K H) P-, P = (P + P')/2.  After the law a_prev = (thrust*tilt + d_hat)/m_hat - g with
+  the thrust output (after the limits), the floored tilt and the m_hat, d_hat used for it (stsmc:
+  m_nominal and 0); h_prev = h.  initialize() computes its outputs with x = (z, vz, 0) and takes
+  no sample.  Outputs z_hat, vz_hat: what the law ran on.
 """
 
 from __future__ import annotations
@@ -73,10 +83,73 @@ DEFAULTS: dict[str, float | int] = {
     "adaptation": 1,  # boundary_layer=1, always=2, off=3
     "anti_windup": 1,  # freeze=1, off=2
     "regressor": 1,  # desired=1, command=2
+    "observer": 1,  # kalman=1, off=2 (SPEC 2.i, v3)
+    # SPEC 2.i
+    "sigma_z": 0.01,
+    "sigma_vz": 0.02,
+    "q_accel": 0.5,
+    "q_bias": 2.0,
 }
 
 V1 = {"anti_windup": 2, "regressor": 2}
 """The v1 estimator (SPEC v1: no anti-windup, eq. 26's regressor)."""
+
+V2_FRONT = {"observer": 2}
+"""The v2 front end: the law on the measured z, vz (SPEC 2.i's ``off``)."""
+
+
+def _matmul(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
+    return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))] for i in range(len(a))]
+
+
+def _transpose(a: list[list[float]]) -> list[list[float]]:
+    return [list(row) for row in zip(*a)]
+
+
+class KalmanReference:
+    """SPEC 2.i's filter, written from its equations with plain lists (3x3 and 2x2 matrices)."""
+
+    def __init__(self, p: dict[str, Any]) -> None:
+        self.p = p
+        self.x = [0.0, 0.0, 0.0]
+        self.P = [[0.0] * 3 for _ in range(3)]
+        self.a_prev = 0.0
+        self.h_prev = 0.0
+        self.sampled = False
+
+    def unsampled(self, z: float, vz: float) -> None:
+        """After initialization: x = (z, vz, 0), no sample taken."""
+        self.x = [z, vz, 0.0]
+        self.sampled = False
+
+    def sample(self, z: float, vz: float) -> tuple[float, float]:
+        p = self.p
+        rz, rv = p["sigma_z"] ** 2, p["sigma_vz"] ** 2
+        if not self.sampled:
+            self.x = [z, vz, 0.0]
+            self.P = [[rz, 0.0, 0.0], [0.0, rv, 0.0], [0.0, 0.0, 1.0]]
+            self.sampled = True
+            return z, vz
+        h = self.h_prev
+        F = [[1.0, h, h * h / 2.0], [0.0, 1.0, h], [0.0, 0.0, 1.0]]
+        Gu = [h * h / 2.0, h, 0.0]
+        Q = [[0.0, 0.0, 0.0], [0.0, p["q_accel"] ** 2 * h, 0.0], [0.0, 0.0, p["q_bias"] ** 2 * h]]
+        xm = [sum(F[i][k] * self.x[k] for k in range(3)) + Gu[i] * self.a_prev for i in range(3)]
+        FP = _matmul(F, self.P)
+        Pm = [[v + q for v, q in zip(row, qrow)] for row, qrow in zip(_matmul(FP, _transpose(F)), Q)]
+        H = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        HPHt = _matmul(_matmul(H, Pm), _transpose(H))
+        S = [[HPHt[0][0] + rz, HPHt[0][1]], [HPHt[1][0], HPHt[1][1] + rv]]
+        det = S[0][0] * S[1][1] - S[0][1] * S[1][0]
+        S_inv = [[S[1][1] / det, -S[0][1] / det], [-S[1][0] / det, S[0][0] / det]]
+        K = _matmul(_matmul(Pm, _transpose(H)), S_inv)
+        innovation = [z - xm[0], vz - xm[1]]
+        self.x = [xm[i] + K[i][0] * innovation[0] + K[i][1] * innovation[1] for i in range(3)]
+        KH = _matmul(K, H)
+        I_KH = [[(1.0 if i == j else 0.0) - KH[i][j] for j in range(3)] for i in range(3)]
+        Pn = _matmul(I_KH, Pm)
+        self.P = [[(Pn[i][j] + Pn[j][i]) / 2.0 for j in range(3)] for i in range(3)]
+        return self.x[0], self.x[1]
 
 
 class Sample(NamedTuple):
@@ -90,6 +163,11 @@ class Sample(NamedTuple):
     saturated: bool
     raw: float
     """u_put / tilt before the clamp."""
+    z_hat: float = 0.0
+    """What the law ran on (SPEC 2.i): the observer's estimates, or z, vz with observer off."""
+    vz_hat: float = 0.0
+    tilt: float = 1.0
+    """The floored tilt factor the command was divided by."""
 
 
 @dataclass
@@ -109,6 +187,7 @@ class ReferenceController:
         self.d_hat = float(p["d_hat_start"])
         self.integral = 0.0
         self.inputs = (0.0,) * 7
+        self.kalman = KalmanReference(p)
         self.held_steps = 0
         """Steps on which the anti-windup rule held the estimates (or I): lets a test show it ran."""
 
@@ -117,10 +196,11 @@ class ReferenceController:
     ) -> None:
         self.inputs = (z, vz, z_ref, vz_ref, az_ref, phi, theta)
 
-    def _evaluate(self) -> tuple[Sample, float]:
-        """Outputs from the current inputs and state; also returns u_hat_1z (0 for stsmc)."""
+    def _evaluate(self, z: float, vz: float) -> tuple[Sample, float]:
+        """Outputs from the current inputs (with z, vz what the law runs on) and state; also
+        returns u_hat_1z (0 for stsmc)."""
         p = self.p
-        z, vz, z_ref, vz_ref, az_ref, phi, theta = self.inputs
+        _, _, z_ref, vz_ref, az_ref, phi, theta = self.inputs
         g = p["g"]
         e = z - z_ref
         ed = vz - vz_ref
@@ -160,14 +240,16 @@ class ReferenceController:
         hi = p["thrust_max"]
         thrust = min(max(raw, lo), hi)
         saturated = raw < lo or raw > hi
-        return Sample(thrust, m_hat_out, d_hat_out, s, e, saturated, raw), u1z
+        return Sample(thrust, m_hat_out, d_hat_out, s, e, saturated, raw, z, vz, tilt), u1z
 
     def initialize(self) -> Sample:
         """fmi2ExitInitializationMode: outputs from the initial inputs, nothing advanced."""
         self.m_hat = float(self.p["m_hat_start"])
         self.d_hat = float(self.p["d_hat_start"])
         self.integral = 0.0
-        return self._evaluate()[0]
+        z, vz = self.inputs[0], self.inputs[1]
+        self.kalman.unsampled(z, vz)
+        return self._evaluate(z, vz)[0]
 
     def _beyond(self, raw: float, push: float) -> bool:
         """SPEC 2.g: the command is beyond a limit and the update would push it further."""
@@ -179,7 +261,16 @@ class ReferenceController:
     def step(self, tc: float, h: float) -> Sample:
         """fmi2DoStep(tc, h): the sample at tc, then one explicit Euler step of the estimators."""
         p = self.p
-        out, u1z = self._evaluate()
+        z, vz = self.inputs[0], self.inputs[1]
+        if p["observer"] == 1:
+            z, vz = self.kalman.sample(z, vz)
+        else:
+            self.kalman.sampled = False  # switched on again, the filter restarts
+        out, u1z = self._evaluate(z, vz)
+        if p["observer"] == 1:
+            # SPEC 2.i: the acceleration the law's model expects of this command.
+            self.kalman.a_prev = (out.thrust * out.tilt + out.d_hat) / out.m_hat - p["g"]
+            self.kalman.h_prev = h
         s = out.s
         if p["law"] == 2:
             # I enters U as -k4*m_nominal*I: its update pushes U by -sign(s).

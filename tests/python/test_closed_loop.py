@@ -3,9 +3,10 @@
 A tiny RK4 altitude plant written here (independent of hoverload.plant) closes the loop with the
 FMU's thrust; a Gauss-Seidel master written here (independent of hoverload.master) drives the FMU
 through fmpy.  At every step the reference transcription of SPEC section 1 receives exactly the
-inputs the FMU received, and thrust, m_hat, d_hat, s and e must agree to 1e-6 relative to
-max(1, |value|) (saturated must agree wherever the command is not at a limit to that tolerance).
-The outputs after exitInitializationMode are compared too.
+inputs the FMU received, and thrust, m_hat, d_hat, s, e, z_hat and vz_hat must agree to 1e-6
+relative to max(1, |value|) (saturated must agree wherever the command is not at a limit to that
+tolerance). The outputs after exitInitializationMode are compared too. Both sides run SPEC v3's
+defaults (the observer of SPEC 2.i on); the v2 law on the raw inputs is ``observer=off``.
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ from reference_controller import ReferenceController
 
 TOL = 1e-6
 INPUTS = ("z", "vz", "z_ref", "vz_ref", "az_ref", "phi", "theta")
-OUTPUTS = ("thrust", "m_hat", "d_hat", "s", "e")
+OUTPUTS = ("thrust", "m_hat", "d_hat", "s", "e", "z_hat", "vz_hat")
+NOUT = len(OUTPUTS)
 LRSMC, STSMC = 1, 2
 
 
@@ -109,7 +111,7 @@ S2 = Case("S2", 60.0, 5.0, 5.0, ((20.0, 1.0), (40.0, -0.5)), {"m_hat_start": 2.0
 
 @dataclass
 class Flight:
-    fmu: np.ndarray  # (n, 5): thrust, m_hat, d_hat, s, e
+    fmu: np.ndarray  # (n, NOUT): OUTPUTS
     ref: np.ndarray
     fmu_sat: np.ndarray
     ref_sat: np.ndarray
@@ -147,8 +149,8 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
                     instanceName="closed_loop_test")
     in_vr = (ctypes.c_uint * 7)(*(variables[v].valueReference for v in INPUTS))
     in_val = (ctypes.c_double * 7)()
-    out_vr = (ctypes.c_uint * 5)(*(variables[v].valueReference for v in OUTPUTS))
-    out_val = (ctypes.c_double * 5)()
+    out_vr = (ctypes.c_uint * NOUT)(*(variables[v].valueReference for v in OUTPUTS))
+    out_val = (ctypes.c_double * NOUT)()
     sat_vr = (ctypes.c_uint * 1)(variables["saturated"].valueReference)
     sat_val = (ctypes.c_int * 1)()
     plant = TinyPlant(case.z_start, case.mass, case.events, case.thrust_max, case.motor_tau)
@@ -158,8 +160,8 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
         rng = np.random.default_rng(case.noise[0])
         noise = rng.standard_normal((n + 1, 2)) * np.array(case.noise[1:])
     ref = ReferenceController(dict(params))
-    fmu_out = np.empty((n, 5))
-    ref_out = np.empty((n, 5))
+    fmu_out = np.empty((n, NOUT))
+    ref_out = np.empty((n, NOUT))
     fmu_sat = np.empty(n, dtype=bool)
     ref_sat = np.empty(n, dtype=bool)
     raw = np.empty(n)
@@ -176,12 +178,12 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
         in_val[:] = list(first)
         fmu.fmi2SetReal(c, in_vr, 7, in_val)
         fmu.exitInitializationMode()
-        fmu.fmi2GetReal(c, out_vr, 5, out_val)
+        fmu.fmi2GetReal(c, out_vr, NOUT, out_val)
         fmu.fmi2GetBoolean(c, sat_vr, 1, sat_val)
         init_fmu = (*out_val, bool(sat_val[0]))
         ref.set_inputs(*first)
         r0 = ref.initialize()
-        init_ref = (r0.thrust, r0.m_hat, r0.d_hat, r0.s, r0.e, r0.saturated)
+        init_ref = (*(getattr(r0, name) for name in OUTPUTS), r0.saturated)
         set_real, do_step, get_real, get_bool = fmu.fmi2SetReal, fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.fmi2GetBoolean
         for k in range(n):
             tc = k * h
@@ -192,13 +194,13 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
             in_val[2] = z_ref
             set_real(c, in_vr, 7, in_val)
             do_step(c, tc, h, 1)
-            get_real(c, out_vr, 5, out_val)
+            get_real(c, out_vr, NOUT, out_val)
             get_bool(c, sat_vr, 1, sat_val)
             ref.set_inputs(z, vz, z_ref, 0.0, 0.0, 0.0, 0.0)
             r = ref.step(tc, h)
             thrust = out_val[0]
             fmu_out[k] = out_val
-            ref_out[k] = r[:5]
+            ref_out[k] = (r.thrust, r.m_hat, r.d_hat, r.s, r.e, r.z_hat, r.vz_hat)
             fmu_sat[k] = bool(sat_val[0])
             ref_sat[k] = r.saturated
             raw[k] = r.raw
@@ -217,12 +219,12 @@ def fly(fmu_path: Path, case: Case, law: int, h: float, extra: dict[str, Any] | 
 def assert_agree(flight: Flight, h: float, tol: float = TOL) -> None:
     TOL = tol  # noqa: N806 (the module's tolerance unless a test asks for a tighter one)
     a, b = flight.fmu, flight.ref
-    for j in range(5):
+    for j in range(NOUT):
         x, y = flight.init_fmu[j], flight.init_ref[j]
         assert abs(x - y) <= TOL * max(1.0, abs(y)), (
             f"after exitInitializationMode {OUTPUTS[j]}: FMU {x!r}, reference {y!r}"
         )
-    assert flight.init_fmu[5] == flight.init_ref[5], "saturated after exitInitializationMode"
+    assert flight.init_fmu[NOUT] == flight.init_ref[NOUT], "saturated after exitInitializationMode"
     bad = np.abs(a - b) > TOL * np.maximum(1.0, np.abs(b))
     if bad.any():
         k, j = map(int, np.argwhere(bad)[0])
@@ -325,7 +327,8 @@ def test_variable_communication_steps(controller_fmu: Path) -> None:
             got = fmu.getReal(vrs_out)
             ref.set_inputs(*inputs)
             want = ref.step(t, h)
-            for j in range(5):
+            want = (want.thrust, want.m_hat, want.d_hat, want.s, want.e, want.z_hat, want.vz_hat)
+            for j in range(NOUT):
                 assert abs(got[j] - want[j]) <= TOL * max(1.0, abs(want[j])), (t, h, OUTPUTS[j], got[j], want[j])
             plant.advance(t, h, got[0])
             t += h

@@ -5,7 +5,8 @@ independent transcription reference_controller.py, to 1e-9 relative to max(1, |v
   which drives the command into the limit while the estimators are inside the boundary layer
   (the freeze rule must hold them there: the reference counts the held steps);
 - S1b (8 m -> 5 m -> 8 m from rest): descending drives the command to the lower limit 0 N;
-- v1 (``anti_windup=off``, ``regressor=command``) on S2, S1p and E1, and v2's defaults on E1.
+- v1 (``anti_windup=off``, ``regressor=command``) on S2, S1p and E1, and the defaults (SPEC v3:
+  the observer on, on both sides) on E1.
 
 The plant is test_closed_loop.TinyPlant (E1: with its motor lag, limit and seeded RTK noise added
 to the controller's inputs); the FMU and the reference receive identical inputs at every step.
@@ -75,7 +76,7 @@ def test_v1_setting_agrees_on_s1p(controller_fmu: Path) -> None:
 
 
 @pytest.mark.parametrize("law", LAWS)
-def test_e1_v2_defaults_agree(controller_fmu: Path, law: int) -> None:
+def test_e1_defaults_agree(controller_fmu: Path, law: int) -> None:
     flight = fly(controller_fmu, E1, law, 1e-3)
     assert_agree(flight, 1e-3, TIGHT)
     assert at_limit(flight, upper=True) > 0 and flight.held_steps > 0

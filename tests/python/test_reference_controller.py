@@ -1,7 +1,8 @@
 """The test-side transcription of SPEC section 1 against values worked out by hand.
 
 These pin the transcription itself, so that the FMU comparison in test_closed_loop.py compares
-against something known to be right.
+against something known to be right.  The observer (SPEC 2.i) is pinned at the end: its first two
+samples by hand, and noise-free tracking of a commanded acceleration.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ G = 9.8
 
 
 def ctrl(**params: float) -> ReferenceController:
-    return ReferenceController(dict(params))
+    """The law on the raw inputs (``observer=off``) unless asked: the tests below pin the law."""
+    return ReferenceController({"observer": 2, **params})
 
 
 def test_hover_at_rest_commands_weight_over_tilt() -> None:
@@ -248,3 +250,68 @@ def test_freeze_holds_the_super_twisting_integral() -> None:
         out = c.step(0.0, 1e-3)
         assert out.saturated
         assert c.integral == (0.0 if held else 1e-3 * (1.0 if vz > 0 else -1.0)), (tmin, tmax, vz)
+
+
+# ---------------------------------------------------------------- the observer (SPEC 2.i)
+def test_observer_first_sample_is_the_measurement_and_initialize_samples_nothing() -> None:
+    c = ReferenceController({})
+    assert c.p["observer"] == 1
+    c.set_inputs(4.9, 0.2, 5.0, 0.0, 0.0, 0.0, 0.0)
+    out = c.initialize()
+    assert (out.z_hat, out.vz_hat) == (4.9, 0.2) and not c.kalman.sampled
+    c.set_inputs(4.95, 0.1, 5.0, 0.0, 0.0, 0.0, 0.0)
+    out = c.step(0.0, 1e-3)
+    assert (out.z_hat, out.vz_hat) == (4.95, 0.1)
+    assert c.kalman.x == [4.95, 0.1, 0.0]
+    assert c.kalman.P == [[1e-4, 0.0, 0.0], [0.0, 4e-4, 0.0], [0.0, 0.0, 1.0]]
+    # a_prev from the thrust of this sample and the estimates it used (m_hat_start = 2, d_hat 0).
+    assert c.kalman.a_prev == pytest.approx(out.thrust / 2.0 - G, rel=1e-15)
+    assert c.kalman.h_prev == 1e-3
+
+
+def test_observer_second_sample_by_hand() -> None:
+    # sigma_z = sigma_vz = 0.1, q = 0, h = 0.1, a_prev = 1 from x = 0: the scalars of SPEC 2.i.
+    k = ReferenceController({"sigma_z": 0.1, "sigma_vz": 0.1, "q_accel": 0.0, "q_bias": 0.0}).kalman
+    k.sample(0.0, 0.0)
+    k.a_prev, k.h_prev = 1.0, 0.1
+    z_hat, vz_hat = k.sample(0.0, 0.0)
+    # P- = [[0.010125, 0.0015, 0.005], [0.0015, 0.02, 0.1], [0.005, 0.1, 1]], x- = (0.005, 0.1, 0),
+    # S = [[0.020125, 0.0015], [0.0015, 0.03]]; K = P-[:, :2] S^-1; x = x- + K (0 - x-).
+    det = 0.020125 * 0.03 - 0.0015**2
+    k00 = (0.010125 * 0.03 - 0.0015 * 0.0015) / det
+    k01 = (0.0015 * 0.020125 - 0.010125 * 0.0015) / det
+    k10 = (0.0015 * 0.03 - 0.02 * 0.0015) / det
+    k11 = (0.02 * 0.020125 - 0.0015 * 0.0015) / det
+    assert z_hat == pytest.approx(0.005 - k00 * 0.005 - k01 * 0.1, abs=1e-15)
+    assert vz_hat == pytest.approx(0.1 - k10 * 0.005 - k11 * 0.1, abs=1e-15)
+    assert k.P[0][0] == pytest.approx(0.010125 - k00 * 0.010125 - k01 * 0.0015, abs=1e-16)
+
+
+def test_observer_tracks_a_commanded_acceleration_without_noise() -> None:
+    # The command model is the truth: every innovation is zero and the estimates are exact.
+    k = ReferenceController({}).kalman
+    z0, v0, a, h = 5.0, 0.3, -1.25, 2e-3
+    k.sample(z0, v0)
+    for n in range(1, 500):
+        k.a_prev, k.h_prev = a, h
+        t = n * h
+        z_hat, vz_hat = k.sample(z0 + v0 * t + a * t * t / 2, v0 + a * t)
+        assert z_hat == pytest.approx(z0 + v0 * t + a * t * t / 2, abs=1e-12)
+        assert vz_hat == pytest.approx(v0 + a * t, abs=1e-12)
+    assert abs(k.x[2]) < 1e-10
+
+
+def test_observer_switched_off_and_on_restarts() -> None:
+    c = ReferenceController({})
+    c.set_inputs(1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0)
+    c.initialize()
+    for n in range(5):
+        c.step(n * 1e-3, 1e-3)
+    c.p["observer"] = 2
+    c.set_inputs(1.5, 0.25, 1.0, 0.0, 0.0, 0.0, 0.0)
+    out = c.step(5e-3, 1e-3)
+    assert (out.z_hat, out.vz_hat, out.e) == (1.5, 0.25, 0.5)
+    c.p["observer"] = 1
+    c.set_inputs(1.75, -0.5, 1.0, 0.0, 0.0, 0.0, 0.0)
+    out = c.step(6e-3, 1e-3)
+    assert (out.z_hat, out.vz_hat) == (1.75, -0.5) and c.kalman.x == [1.75, -0.5, 0.0]

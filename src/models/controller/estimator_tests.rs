@@ -246,6 +246,7 @@ fn stsmc_every_branch_of_the_rule() {
 #[test]
 fn the_model_decodes_both_switches_at_every_sample() {
     let mut m = AltitudeController::with_start_values();
+    m.codes.observer = 2; // the v2 law on the raw inputs
     assert_eq!(
         (m.params.anti_windup, m.params.regressor),
         (AntiWindup::Freeze, Regressor::Desired)

@@ -1,11 +1,13 @@
 //! The control laws of SPEC section 1 as plain functions: the learning-rate sliding-mode law
 //! (LR-SMC, eqs. 4-10, 19, 21, 28), its estimator (eq. 26 with the gating and projection of
 //! SPEC 2.e, the regressor of SPEC 2.h and the anti-windup of SPEC 2.g) and the super-twisting
-//! baseline (eq. 29, its integral held by the same anti-windup rule). No FMI here.
+//! baseline (eq. 29, its integral held by the same anti-windup rule), and what the observer of
+//! SPEC 2.i ([`super::observer`]) predicts with: the acceleration of the command just given.
+//! No FMI here.
 #![forbid(unsafe_code)]
 
+use super::observer::{Observer, Tuning};
 use crate::models::math;
-
 use std::cell::Cell;
 
 /// Which law computes the thrust (`law` enumeration).
@@ -116,6 +118,10 @@ pub struct Params {
     pub thrust_max: f64,
     /// cos_tilt_min [-]: floor of cos(phi)cos(theta) in the tilt compensation.
     pub cos_tilt_min: f64,
+    /// The front end that feeds z, vz to the law (SPEC 2.i).
+    pub observer: Observer,
+    /// sigma_z, sigma_vz, q_accel, q_bias of the observer (SPEC 2.i).
+    pub tuning: Tuning,
 }
 
 impl Default for Params {
@@ -148,6 +154,8 @@ impl Default for Params {
             thrust_min: 0.0,
             thrust_max: 1e6,
             cos_tilt_min: 0.5,
+            observer: Observer::Kalman,
+            tuning: Tuning::default(),
         }
     }
 }
@@ -178,6 +186,8 @@ pub struct Sample {
     pub rho: f64,
     /// T [N]: the command after tilt compensation, before the limits (SPEC 2.g).
     pub raw: f64,
+    /// The tilt factor the command was divided by: cos(phi)cos(theta), floored at cos_tilt_min.
+    pub tilt: f64,
     /// The unclamped command was outside [thrust_min, thrust_max].
     pub saturated: bool,
     /// cos(phi)cos(theta) was below cos_tilt_min and the floor was used.
@@ -319,8 +329,9 @@ fn per_tilt(force: f64, tilt: f64) -> f64 {
     if tilt == 1.0 { force } else { force / tilt }
 }
 
-/// Tilt compensation and limits: returns (thrust, unclamped command T, saturated, tilt_floored).
-fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, f64, bool, bool) {
+/// Tilt compensation and limits: returns (thrust, unclamped command T, saturated, tilt_floored,
+/// the tilt used).
+fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, f64, bool, bool, f64) {
     let tilt_raw = tilt_factor(inp.phi, inp.theta);
     // NaN tilt (non-finite angles cannot get in, but be total) also takes the floor.
     let floored = tilt_raw.is_nan() || tilt_raw < p.cos_tilt_min;
@@ -333,6 +344,7 @@ fn to_thrust(force: f64, inp: &Inputs, p: &Params) -> (f64, f64, bool, bool) {
         raw,
         raw < p.thrust_min || raw > p.thrust_max,
         floored,
+        tilt,
     )
 }
 
@@ -418,7 +430,7 @@ fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
         held(held(held(-p.k1 * math::sqrt(s.abs())) * sat(s, p.delta)) - held(p.k2 * asinh(s)));
     let u1z = held(held(inp.az_ref) + p.g - held(a * ed) - d + reach);
     let u_put = held(held(st.m_hat * u1z) - st.d_hat);
-    let (thrust, raw, saturated, tilt_floored) = to_thrust(u_put, inp, p);
+    let (thrust, raw, saturated, tilt_floored, tilt) = to_thrust(u_put, inp, p);
     let rho = match p.regressor {
         Regressor::Desired => held(p.g + held(inp.az_ref)),
         Regressor::Command => u1z,
@@ -430,6 +442,7 @@ fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
         u1z,
         rho,
         raw,
+        tilt,
         saturated,
         tilt_floored,
     }
@@ -447,7 +460,7 @@ pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
             - held(held(p.k3 * math::sqrt(s.abs())) * sign0(s))
             - held(p.k4 * st.st_integral),
     );
-    let (thrust, raw, saturated, tilt_floored) = to_thrust(held(p.m_nominal * acc), inp, p);
+    let (thrust, raw, saturated, tilt_floored, tilt) = to_thrust(held(p.m_nominal * acc), inp, p);
     Sample {
         thrust,
         s,
@@ -455,6 +468,7 @@ pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
         u1z: 0.0,
         rho: 0.0,
         raw,
+        tilt,
         saturated,
         tilt_floored,
     }
@@ -513,4 +527,17 @@ pub fn advance(st: &mut States, smp: &Sample, p: &Params, h: f64) {
             }
         }
     }
+}
+
+/// a_prev of SPEC 2.i: the vertical acceleration [m/s2] the law's own model expects from the
+/// command of this sample, (T*tilt + d_hat)/m_hat - g, with T the thrust after the limits, tilt
+/// the floored tilt factor used for it, and the m_hat, d_hat used for it (before the estimator's
+/// update; super-twisting: m_nominal and 0). [`held`]: a command of 1e308 N over a mass of 1e-6 kg
+/// would overflow.
+pub fn commanded_acceleration(smp: &Sample, st: &States, p: &Params) -> f64 {
+    let (m, d) = match p.law {
+        Law::LrSmc => (st.m_hat, st.d_hat),
+        Law::StSmc => (p.m_nominal, 0.0),
+    };
+    held((smp.thrust * smp.tilt + d) / m - p.g)
 }

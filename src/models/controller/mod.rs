@@ -1,16 +1,19 @@
 //! The AltitudeController model: the LR-SMC law with its estimator and the super-twisting
-//! baseline (see [`law`]), wrapped as an FMI model with the sample-and-hold semantics of SPEC
-//! section 1: `fmi2DoStep(tc, h)` samples the inputs, computes thrust(tc) and holds it, then
-//! advances the estimators to tc + h.
+//! baseline (see [`law`]) behind the Kalman observer of SPEC 2.i (see [`observer`]), wrapped as
+//! an FMI model with the sample-and-hold semantics of SPEC section 1: `fmi2DoStep(tc, h)` samples
+//! the inputs, filters them, computes thrust(tc) and holds it, then advances the estimators to
+//! tc + h.
 #![forbid(unsafe_code)]
 
 pub mod law;
+pub mod observer;
 mod variables;
 
 use crate::core::model::{DefaultExperiment, ModelInfo, StepContext, StepOutcome};
 use crate::core::snapshot::{StateReader, StateWriter};
 use crate::core::{EnumType, Model, Variable};
 use law::{Adaptation, AntiWindup, DerivativeForm, Inputs, Law, Params, Regressor, Sample, States};
+use observer::{Filter, Observer};
 
 /// The held outputs of the last sample.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -27,6 +30,10 @@ pub struct Outputs {
     pub e: f64,
     /// The command hit a thrust limit.
     pub saturated: bool,
+    /// z_hat [m]: the altitude the law ran on (the observer's estimate; z with `observer=off`).
+    pub z_hat: f64,
+    /// vz_hat [m/s]: the vertical velocity the law ran on (vz with `observer=off`).
+    pub vz_hat: f64,
 }
 
 /// Enumeration parameters as the FMI integers the table stores; decoded into [`Params`] at
@@ -38,6 +45,7 @@ pub struct Codes {
     pub adaptation: i32,
     pub anti_windup: i32,
     pub regressor: i32,
+    pub observer: i32,
 }
 
 /// The controller as an FMI model: table variables plus hidden states.
@@ -53,6 +61,8 @@ pub struct AltitudeController {
     pub d_hat_start: f64,
     /// Hidden: estimator and integrator states at the current time.
     pub states: States,
+    /// Hidden: the observer's state (SPEC 2.i).
+    pub filter: Filter,
     /// Hidden: the tilt-floor warning has been logged.
     pub tilt_warned: bool,
 }
@@ -143,6 +153,23 @@ pub static REGRESSOR: EnumType = EnumType {
     ],
 };
 
+pub static OBSERVER: EnumType = EnumType {
+    name: "Observer",
+    description: "State observer in front of the law: what z and vz the law runs on",
+    items: &[
+        (
+            "kalman",
+            1,
+            "Three-state Kalman filter (altitude, vertical velocity, acceleration bias) predicted with the law's own command (default)",
+        ),
+        (
+            "off",
+            2,
+            "The law on the measured z and vz (v2; for a master that already feeds filtered estimates)",
+        ),
+    ],
+};
+
 impl AltitudeController {
     /// Decode the enumeration codes into `params`.
     fn decode_codes(&mut self) {
@@ -172,13 +199,23 @@ impl AltitudeController {
         } else {
             Regressor::Desired
         };
+        p.observer = if c.observer == Observer::Off as i32 {
+            Observer::Off
+        } else {
+            Observer::Kalman
+        };
     }
 
-    /// Compute the sample at the current inputs and states, and hold it as the outputs.
-    fn sample_and_hold(&mut self, ctx: &mut StepContext<'_>) -> Sample {
-        self.decode_codes();
+    /// Compute the sample at the current inputs and states, and hold it as the outputs. The law
+    /// runs on `z_hat`, `vz_hat` in place of the measured z, vz.
+    fn sample_and_hold(&mut self, z_hat: f64, vz_hat: f64, ctx: &mut StepContext<'_>) -> Sample {
         let p = &self.params;
-        let smp = law::sample(&self.inputs, p, &self.states);
+        let seen = Inputs {
+            z: z_hat,
+            vz: vz_hat,
+            ..self.inputs
+        };
+        let smp = law::sample(&seen, p, &self.states);
         if smp.tilt_floored && !self.tilt_warned {
             self.tilt_warned = true;
             ctx.warn(format_args!(
@@ -198,6 +235,8 @@ impl AltitudeController {
             s: smp.s,
             e: smp.e,
             saturated: smp.saturated,
+            z_hat,
+            vz_hat,
         };
         smp
     }
@@ -207,7 +246,7 @@ impl Model for AltitudeController {
     const INFO: ModelInfo = ModelInfo {
         model_identifier: "AltitudeController",
         model_name: "AltitudeController",
-        guid: "{9d3e7a52-4c1b-4f08-a6d2-7e51b0c8f3a9}",
+        guid: "{3b8f1e6c-d2a7-4c59-9e04-5f7a2c61b8d3}",
         description: "Quadrotor altitude controller for variable payloads: learning-rate sliding-mode control (LR-SMC) with online mass and disturbance estimation, and a super-twisting baseline",
         author: "Hoverload",
         version: env!("CARGO_PKG_VERSION"),
@@ -223,12 +262,13 @@ impl Model for AltitudeController {
     }
 
     fn enum_types() -> &'static [&'static EnumType] {
-        static TYPES: [&EnumType; 5] = [
+        static TYPES: [&EnumType; 6] = [
             &LAW,
             &DERIVATIVE_FORM,
             &ADAPTATION,
             &ANTI_WINDUP,
             &REGRESSOR,
+            &OBSERVER,
         ];
         &TYPES
     }
@@ -270,20 +310,49 @@ impl Model for AltitudeController {
             d_hat: self.d_hat_start,
             st_integral: 0.0,
         };
-        self.sample_and_hold(ctx);
+        // SPEC 2.i: the outputs with x = (z, vz, 0), advancing nothing; the first step samples.
+        let (z, vz) = (self.inputs.z, self.inputs.vz);
+        self.filter = Filter::unsampled(z, vz);
+        self.decode_codes();
+        self.sample_and_hold(z, vz, ctx);
     }
 
     fn do_step(&mut self, _time: f64, h: f64, ctx: &mut StepContext<'_>) -> StepOutcome {
-        let smp = self.sample_and_hold(ctx);
+        self.decode_codes();
+        let (z, vz) = (self.inputs.z, self.inputs.vz);
+        let kalman = self.params.observer == Observer::Kalman;
+        let (z_hat, vz_hat) = if kalman {
+            self.filter.sample(z, vz, &self.params.tuning)
+        } else {
+            // Off: the raw inputs; switched on again, the filter restarts at that sample.
+            self.filter.sampled = false;
+            (z, vz)
+        };
+        let smp = self.sample_and_hold(z_hat, vz_hat, ctx);
+        if kalman {
+            let a = law::commanded_acceleration(&smp, &self.states, &self.params);
+            self.filter.commanded(a, h);
+        }
         law::advance(&mut self.states, &smp, &self.params, h);
         StepOutcome::Completed
     }
 
+    /// The hidden state, after the table variables (the snapshot's GUID identifies this layout:
+    /// the observer's fields came with the v3 GUID, so a v2 state is refused as foreign):
+    /// m_hat, d_hat, I, the tilt warning flag, then the observer's x (3), P (9, row-major),
+    /// a_prev, h_prev and its `sampled` flag.
     fn write_hidden(&self, w: &mut StateWriter) {
         w.f64(self.states.m_hat);
         w.f64(self.states.d_hat);
         w.f64(self.states.st_integral);
         w.bool(self.tilt_warned);
+        let f = &self.filter;
+        for v in f.x.iter().chain(f.p.iter().flatten()) {
+            w.f64(*v);
+        }
+        w.f64(f.a_prev);
+        w.f64(f.h_prev);
+        w.bool(f.sampled);
     }
 
     fn read_hidden(&mut self, r: &mut StateReader<'_>) -> Result<(), String> {
@@ -298,6 +367,21 @@ impl Model for AltitudeController {
             }
         }
         self.tilt_warned = r.bool()?;
+        let f = &mut self.filter;
+        for (i, x) in f.x.iter_mut().chain(f.p.iter_mut().flatten()).enumerate() {
+            *x = r.f64()?;
+            if !x.is_finite() {
+                let name = if i < 3 { "x" } else { "P" };
+                return Err(format!("observer state {name} = {x} is not finite"));
+            }
+        }
+        for (name, x) in [("a_prev", &mut f.a_prev), ("h_prev", &mut f.h_prev)] {
+            *x = r.f64()?;
+            if !x.is_finite() {
+                return Err(format!("observer state {name} = {x} is not finite"));
+            }
+        }
+        f.sampled = r.bool()?;
         Ok(())
     }
 }
@@ -306,5 +390,7 @@ impl Model for AltitudeController {
 mod estimator_tests;
 #[cfg(test)]
 mod math_tests;
+#[cfg(test)]
+mod observer_tests;
 #[cfg(test)]
 mod tests;

@@ -9,7 +9,9 @@ use super::law::{
     sign0, signed_pow,
 };
 use super::variables::TABLE;
-use super::{ADAPTATION, ANTI_WINDUP, AltitudeController, DERIVATIVE_FORM, LAW, REGRESSOR};
+use super::{
+    ADAPTATION, ANTI_WINDUP, AltitudeController, DERIVATIVE_FORM, LAW, OBSERVER, REGRESSOR,
+};
 use crate::core::model::StepContext;
 use crate::core::variables::check_table;
 use crate::core::{Category, Causality, Kind, Model, Status, Variability};
@@ -755,9 +757,17 @@ fn var(name: &str) -> &'static crate::core::Variable<AltitudeController> {
         .unwrap_or_else(|| panic!("no variable {name}"))
 }
 
+/// A model at its start values with the observer off (the v2 law on the raw inputs: the
+/// tests of the law through the model below; the observer's are in observer_tests.rs).
+fn v2_model() -> AltitudeController {
+    let mut m = AltitudeController::with_start_values();
+    m.codes.observer = 2;
+    m
+}
+
 #[test]
 fn sample_and_hold_semantics() {
-    let mut m = AltitudeController::with_start_values();
+    let mut m = v2_model();
     // The gating point: e = 0, e' = -0.5 -> s = -0.5 (inside the layer), u1z by hand.
     m.inputs.vz = -0.5;
     let u1z = gating_u1z(1.0);
@@ -838,7 +848,7 @@ fn tilt_warning_is_emitted_once() {
 
 #[test]
 fn stsmc_outputs_nominal_mass_and_zero_disturbance() {
-    let mut m = AltitudeController::with_start_values();
+    let mut m = v2_model();
     m.codes.law = 2;
     m.params.m_nominal = 3.0;
     m.m_hat_start = 5.0;
@@ -937,6 +947,8 @@ fn table_matches_spec_section_3() {
         ("d_hat", "N"),
         ("s", "m/s"),
         ("e", "m"),
+        ("z_hat", "m"),
+        ("vz_hat", "m/s"),
     ];
     for (name, u) in outputs {
         let v = var(name);
@@ -951,7 +963,7 @@ fn table_matches_spec_section_3() {
     assert!(matches!(sat_v.kind, Kind::Boolean { .. }));
 
     // Parameters and their Table 2 / SPEC default start values.
-    let reals: [(&str, f64); 23] = [
+    let reals: [(&str, f64); 27] = [
         ("a0", 10.0),
         ("b", 3.0),
         ("beta", 1.5),
@@ -975,6 +987,10 @@ fn table_matches_spec_section_3() {
         ("thrust_min", 0.0),
         ("thrust_max", 1e6),
         ("cos_tilt_min", 0.5),
+        ("sigma_z", 0.01),
+        ("sigma_vz", 0.02),
+        ("q_accel", 0.5),
+        ("q_bias", 2.0),
     ];
     for (name, value) in reals {
         let v = var(name);
@@ -991,7 +1007,7 @@ fn table_matches_spec_section_3() {
             _ => panic!("{name} is not Real"),
         }
     }
-    let enums: [(&str, &crate::core::EnumType, &[(&str, i32)]); 5] = [
+    let enums: [(&str, &crate::core::EnumType, &[(&str, i32)]); 6] = [
         ("law", &LAW, &[("lrsmc", 1), ("stsmc", 2)]),
         (
             "derivative_form",
@@ -1005,6 +1021,7 @@ fn table_matches_spec_section_3() {
         ),
         ("anti_windup", &ANTI_WINDUP, &[("freeze", 1), ("off", 2)]),
         ("regressor", &REGRESSOR, &[("desired", 1), ("command", 2)]),
+        ("observer", &OBSERVER, &[("kalman", 1), ("off", 2)]),
     ];
     for (name, ty, items) in enums {
         let v = var(name);
@@ -1029,7 +1046,7 @@ fn table_matches_spec_section_3() {
             "{name}"
         );
     }
-    // Exactly these 7 + 6 + 28 variables.
+    // Exactly these 7 + 8 + 33 variables.
     assert_eq!(
         TABLE.len(),
         inputs.len() + outputs.len() + 1 + reals.len() + enums.len()
@@ -1041,6 +1058,22 @@ fn table_matches_spec_section_3() {
     // The v2 switches are tunable (SPEC 3, issue 9).
     assert_eq!(var("anti_windup").variability, Variability::Tunable);
     assert_eq!(var("regressor").variability, Variability::Tunable);
+    // So are the v3 observer and its tuning (SPEC 2.i: switching it on mid-run restarts it).
+    for name in ["observer", "sigma_z", "sigma_vz", "q_accel", "q_bias"] {
+        assert_eq!(var(name).variability, Variability::Tunable, "{name}");
+    }
+    // Ranges (SPEC 2.i): sigma_* > 0 (floored at 1 nm), q_* >= 0.
+    for (name, lo) in [
+        ("sigma_z", 1e-9),
+        ("sigma_vz", 1e-9),
+        ("q_accel", 0.0),
+        ("q_bias", 0.0),
+    ] {
+        match &var(name).kind {
+            Kind::Real { min, max, .. } => assert_eq!((*min, *max), (lo, 1e9), "{name}"),
+            _ => panic!("{name} is not Real"),
+        }
+    }
 }
 
 #[test]
@@ -1055,9 +1088,10 @@ fn start_values_are_the_law_defaults() {
             m.codes.derivative_form,
             m.codes.adaptation,
             m.codes.anti_windup,
-            m.codes.regressor
+            m.codes.regressor,
+            m.codes.observer
         ),
-        (1, 1, 1, 1, 1)
+        (1, 1, 1, 1, 1, 1)
     );
     assert_eq!(
         (m.params.anti_windup, m.params.regressor),
@@ -1106,6 +1140,8 @@ fn every_accessor_reaches_its_own_field() {
         ("d_hat", |m| m.outputs.d_hat),
         ("s", |m| m.outputs.s),
         ("e", |m| m.outputs.e),
+        ("z_hat", |m| m.outputs.z_hat),
+        ("vz_hat", |m| m.outputs.vz_hat),
         ("a0", |m| m.params.a0),
         ("b", |m| m.params.b),
         ("beta", |m| m.params.beta),
@@ -1129,6 +1165,10 @@ fn every_accessor_reaches_its_own_field() {
         ("thrust_min", |m| m.params.thrust_min),
         ("thrust_max", |m| m.params.thrust_max),
         ("cos_tilt_min", |m| m.params.cos_tilt_min),
+        ("sigma_z", |m| m.params.tuning.sigma_z),
+        ("sigma_vz", |m| m.params.tuning.sigma_vz),
+        ("q_accel", |m| m.params.tuning.q_accel),
+        ("q_bias", |m| m.params.tuning.q_bias),
     ];
     let mut m = AltitudeController::default();
     for (i, v) in TABLE.iter().enumerate() {
@@ -1151,6 +1191,9 @@ fn every_accessor_reaches_its_own_field() {
         ("law", |m| m.codes.law),
         ("derivative_form", |m| m.codes.derivative_form),
         ("adaptation", |m| m.codes.adaptation),
+        ("anti_windup", |m| m.codes.anti_windup),
+        ("regressor", |m| m.codes.regressor),
+        ("observer", |m| m.codes.observer),
     ];
     for (i, v) in TABLE.iter().enumerate() {
         if let Kind::Enumeration { access, .. } = &v.kind {
@@ -1213,15 +1256,40 @@ fn hidden_state_round_trips() {
         st_integral: 0.375,
     };
     m.tilt_warned = true;
+    // The observer's state (SPEC 2.i), every field distinct.
+    m.filter = super::observer::Filter {
+        x: [5.0625, -0.03125, 0.5],
+        p: [[1e-4, 2e-5, 3e-6], [2e-5, 4e-4, 5e-5], [3e-6, 5e-5, 0.75]],
+        a_prev: 0.125,
+        h_prev: 1e-3,
+        sampled: true,
+    };
     let mut w = StateWriter::new(Vec::new());
     m.write_hidden(&mut w);
     let bytes = w.into_inner();
+    // m_hat, d_hat, I, x (3), P (9), a_prev, h_prev: 17 f64; two flags.
+    assert_eq!(bytes.len(), 17 * 8 + 2);
     let mut back = AltitudeController::with_start_values();
     let mut r = StateReader::new(&bytes);
     back.read_hidden(&mut r).unwrap();
     assert_eq!(r.remaining(), 0);
     assert_eq!(back.states, m.states);
     assert!(back.tilt_warned);
+    assert_eq!(back.filter, m.filter);
+    // A non-finite observer state is refused (x[1] at byte 3*8 + 1 + 8, a_prev after P).
+    for (at, what) in [
+        (25, "x"),
+        (25 + 2 * 8 + 4 * 8, "P"),
+        (25 + 12 * 8, "a_prev"),
+    ] {
+        let mut bad = bytes.clone();
+        bad[at..at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
+        let mut r = StateReader::new(&bad);
+        let why = AltitudeController::default()
+            .read_hidden(&mut r)
+            .unwrap_err();
+        assert!(why.contains(what), "{why}");
+    }
     // Truncated hidden state is refused.
     for n in 0..bytes.len() {
         let mut r = StateReader::new(&bytes[..n]);

@@ -3,7 +3,9 @@
 //! both generated from this one table.
 #![forbid(unsafe_code)]
 
-use super::{ADAPTATION, ANTI_WINDUP, AltitudeController as C, DERIVATIVE_FORM, LAW, REGRESSOR};
+use super::{
+    ADAPTATION, ANTI_WINDUP, AltitudeController as C, DERIVATIVE_FORM, LAW, OBSERVER, REGRESSOR,
+};
 use crate::core::Variability::{Discrete, Fixed, Tunable};
 use crate::core::variables::{Variable as V, numbered};
 
@@ -11,6 +13,11 @@ const INF: f64 = f64::INFINITY;
 const POS: (f64, f64) = (0.0, INF);
 const ANY: (f64, f64) = (-INF, INF);
 const ALL_INPUTS: &[&str] = &["z", "vz", "z_ref", "vz_ref", "az_ref", "phi", "theta"];
+/// The observer's noise standard deviations: > 0 (1 nm is below any sensor's noise; beyond
+/// 1e9 the filter's squares lose all meaning).
+const SIGMA: (f64, f64) = (1e-9, 1e9);
+/// The observer's process-noise intensities: >= 0.
+const INTENSITY: (f64, f64) = (0.0, 1e9);
 
 pub static TABLE: &[V<C>] = &numbered::<C, _>([
     // inputs
@@ -73,7 +80,7 @@ pub static TABLE: &[V<C>] = &numbered::<C, _>([
         "e",
         Discrete,
         "m",
-        "Altitude error z - z_ref at the sample",
+        "Altitude error z_hat - z_ref at the sample (z - z_ref with observer = off)",
         &["z", "z_ref"],
         |m| &mut m.outputs.e,
     ),
@@ -330,5 +337,66 @@ pub static TABLE: &[V<C>] = &numbered::<C, _>([
         1,
         "Regressor rho of the mass law: desired (1, g + az_ref) or command (2, u_hat_1z as printed, v1)",
         |m| &mut m.codes.regressor,
+    ),
+    // v3 (SPEC 2.i): the observer, after the v2 rows so that every earlier value reference stays
+    V::enum_parameter(
+        "observer",
+        Tunable,
+        &OBSERVER,
+        1,
+        "Front end of the law: kalman (1, three-state Kalman filter on z, vz) or off (2, the measured z, vz as in v2)",
+        |m| &mut m.codes.observer,
+    ),
+    V::real_parameter(
+        "sigma_z",
+        Tunable,
+        "m",
+        0.01,
+        SIGMA,
+        "Altitude measurement noise standard deviation the observer assumes",
+        |m| &mut m.params.tuning.sigma_z,
+    ),
+    V::real_parameter(
+        "sigma_vz",
+        Tunable,
+        "m/s",
+        0.02,
+        SIGMA,
+        "Vertical velocity measurement noise standard deviation the observer assumes",
+        |m| &mut m.params.tuning.sigma_vz,
+    ),
+    V::real_parameter(
+        "q_accel",
+        Tunable,
+        "m/s1.5",
+        0.5,
+        INTENSITY,
+        "Observer process noise: intensity of the acceleration the command model misses (Q = q_accel^2*h on vz)",
+        |m| &mut m.params.tuning.q_accel,
+    ),
+    V::real_parameter(
+        "q_bias",
+        Tunable,
+        "m/s2.5",
+        2.0,
+        INTENSITY,
+        "Observer process noise: random-walk intensity of the acceleration bias (Q = q_bias^2*h on b_hat)",
+        |m| &mut m.params.tuning.q_bias,
+    ),
+    V::real_output(
+        "z_hat",
+        Discrete,
+        "m",
+        "Altitude the law ran on at the sample: the observer's estimate (z with observer = off)",
+        &["z"],
+        |m| &mut m.outputs.z_hat,
+    ),
+    V::real_output(
+        "vz_hat",
+        Discrete,
+        "m/s",
+        "Vertical velocity the law ran on at the sample: the observer's estimate (vz with observer = off)",
+        &["vz"],
+        |m| &mut m.outputs.vz_hat,
     ),
 ]);
