@@ -65,8 +65,15 @@ def test_e1_noise_is_the_seeded_generator_added_to_the_controller_inputs(tmp_pat
     nv = rng.normal(0.0, 0.02, n)
     assert np.allclose(data["z_meas"] - data["z"], nz, rtol=0, atol=1e-12)
     assert np.allclose(data["vz_meas"] - data["vz"], nv, rtol=0, atol=1e-12)
-    # the controller saw the noisy altitude: its e is z_meas - z_ref
-    assert np.allclose(data["e"], data["z_meas"] - data["z_ref"], rtol=0, atol=1e-12)
+    # the controller saw the noisy altitude. Its e is z_hat - z_ref (SPEC 2.i, the observer on by
+    # default): at the first sample the filter starts at the measurement, e = z_meas - z_ref; later
+    # z_hat - z is the filter's response to the past noise, roughly its running mean over 1/K_z
+    # (about 470 samples at the default tuning), and much smaller than the noise.
+    assert data["e"][0] == pytest.approx(data["z_meas"][0] - data["z_ref"][0], rel=0, abs=1e-12)
+    seen = data["e"] - (data["z"] - data["z_ref"])  # z_hat - z
+    running = np.convolve(nz, np.ones(470) / 470)[:n]
+    assert np.corrcoef(seen[500:], running[500:])[0, 1] > 0.3
+    assert np.sqrt(np.mean(seen[100:] ** 2)) < 0.25 * 0.01
 
 
 def test_unknown_scenario_is_a_clear_error(tmp_path: Path) -> None:
