@@ -59,7 +59,7 @@ pub struct Filter {
 /// Is `v` a number within [-BIG, BIG] (NaN is not)?
 #[inline(always)]
 fn within(v: f64) -> bool {
-    v <= BIG && v >= -BIG
+    (-BIG..=BIG).contains(&v)
 }
 
 impl Filter {
@@ -107,6 +107,8 @@ impl Filter {
 
     /// Predict over h_prev with a_prev, then update with y = (z, vz). Returns false, leaving
     /// the state as it was, if the result is not usable (see [`Filter::sample`]).
+    // Indices as the equations write them (P[i][j], K[i][0]) read better than iterator chains.
+    #[allow(clippy::needless_range_loop)]
     fn predict_update(&mut self, z: f64, vz: f64, t: &Tuning) -> bool {
         let h = self.h_prev;
         let h2 = h * h / 2.0;

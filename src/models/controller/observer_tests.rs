@@ -509,7 +509,7 @@ fn model_first_sample_rule_and_what_it_predicts_with() {
     assert_eq!((m.outputs.z_hat, m.outputs.vz_hat), (4.98, 0.01));
     assert_eq!(m.outputs.e, 4.98 - 5.0);
     // a_prev = (T*tilt + d_hat)/m_hat - g with the estimates used for T (before the update).
-    let tilt = f64::cos(0.2);
+    let tilt = crate::models::math::cos(0.2); // the cos the law uses (models::math)
     let a = (m.outputs.thrust * tilt + d_hat) / m_hat - 9.8;
     assert_eq!(m.filter.a_prev, a);
     assert_eq!(m.filter.h_prev, 2e-3);
