@@ -1,5 +1,6 @@
 //! Issue 12 section 2: the controller tick of the AltitudeController FMU against the same SPEC law
-//! hand-written in bare C (`benches/c/bare_controller.c`: values in an array, no checks), both
+//! (v3: behind the observer of SPEC 2.i, issue 16) hand-written in bare C
+//! (`benches/c/bare_controller.c`: values in an array, no checks), both
 //! loaded with dlopen in this one process and driven alike: fmi2SetReal(z, vz, z_ref) +
 //! fmi2DoStep + fmi2GetReal(thrust, m_hat, d_hat, s), S2's replayed inputs. Target: FMU / C <= 1.5x.
 //!
@@ -126,7 +127,8 @@ fn main() {
             "agreement FMU vs C over 25 s of S2 (max |difference| / max |value|): thrust {:.1e}, m_hat {:.1e}, d_hat {:.1e}, s {:.1e}",
             d[0], d[1], d[2], d[3]
         );
-        // The C file implements SPEC v2's estimator (regressor `desired`, anti-windup). A build
+        // The C file implements SPEC v3's defaults (the observer of 2.i in front of the law, v2's
+        // estimator: regressor `desired`, anti-windup). A build
         // of the FMU from before v2 has no `regressor` parameter and integrates m_hat with the
         // printed regressor: then only what does not depend on m_hat is compared.
         let v2 = AltitudeController::variables()

@@ -39,6 +39,13 @@ fn check_value_references() {
         ("d_hat", D_HAT),
         ("s", S),
         ("m_hat_start", M_HAT_START),
+        // the observer's, written only in the C file's enum (SPEC 2.i)
+        ("sigma_z", 42),
+        ("sigma_vz", 43),
+        ("q_accel", 44),
+        ("q_bias", 45),
+        ("z_hat", 46),
+        ("vz_hat", 47),
     ] {
         assert_eq!(
             vr::<C>(name),
