@@ -29,6 +29,13 @@ fn fmu(id: &str) -> PathBuf {
     p
 }
 
+/// How many `<ScalarVariable` elements `modelDescription/<id>.xml` (generated, committed) holds.
+fn scalar_variables(id: &str) -> usize {
+    let path = root().join(format!("modelDescription/{id}.xml"));
+    let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    xml.matches("<ScalarVariable").count()
+}
+
 fn vr(md: &Fmi2ModelDescription, name: &str) -> u32 {
     md.model_variable_by_name(name)
         .unwrap_or_else(|e| panic!("{}: no variable {name}: {e:?}", md.model_name))
@@ -46,8 +53,10 @@ fn through_fmi_crate() -> Vec<Row> {
         cmd.co_simulation.as_ref().unwrap().model_identifier,
         "AltitudeController"
     );
-    assert_eq!(cmd.num_variables(), 41); // SPEC v2: anti_windup and regressor
-    assert_eq!(pmd.num_variables(), 53);
+    // Every <ScalarVariable> of the committed descriptions (counted here as text, not parsed
+    // by the crate under test): the crate read all of them.
+    assert_eq!(cmd.num_variables(), scalar_variables("AltitudeController"));
+    assert_eq!(pmd.num_variables(), scalar_variables("QuadrotorPlant"));
     let c = |n: &str| vr(cmd, n);
     let p = |n: &str| vr(pmd, n);
 
