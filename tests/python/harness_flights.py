@@ -30,12 +30,16 @@ def plant_fmu_path() -> Path:
 
 
 @lru_cache(maxsize=None)
-def flight(plant: str, scenario: str, law: str, step: float = 1e-3, companion: str | None = None) -> Run:
-    """The run, flown once per session."""
+def flight(plant: str, scenario: str, law: str, step: float = 1e-3, companion: str | None = None,
+           extra: tuple[tuple[str, float], ...] = ()) -> Run:
+    """The run, flown once per session; ``extra`` adds controller parameters (name, value) to the
+    companion's (e.g. ``(("observer", 2),)``: SPEC v2's raw inputs)."""
     sc = SCENARIOS[scenario]
     overrides = None
     if companion is not None:
-        overrides = next(c.controller for c in sc.companions if c.name == companion)
+        overrides = dict(next(c.controller for c in sc.companions if c.name == companion))
+    if extra:
+        overrides = {**(overrides or {}), **dict(extra)}
     return fly(
         sc,
         law,

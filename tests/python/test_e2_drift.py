@@ -49,7 +49,9 @@ def test_desired_regressor_holds_the_mass_under_noise() -> None:
 
 
 def test_command_regressor_drifts_up() -> None:
-    run = flight("fmu", "E2", "lrsmc", 1e-3, "command")
+    # SPEC 2.h's drift is the raw noise reaching u_hat_1z: flown as v2 measured it, observer off
+    # (SPEC 2.i's filter in front of the law takes most of that noise out of the regressor).
+    run = flight("fmu", "E2", "lrsmc", 1e-3, "command", (("observer", 2),))
     rec = run.record
     m_600 = float(rec["m_hat"][-1])
     assert m_600 >= 3.5, f"m_hat(600 s) = {m_600:.4f} kg"
