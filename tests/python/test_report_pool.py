@@ -37,6 +37,7 @@ def _without_clock(text: str) -> str:
     text = re.sub(r"Generated \d{4}-\d\d-\d\d \d\d:\d\d UTC", "Generated DATE", text)
     text = re.sub(r"\d+\.\d\d s</td><td>\d+\.\dk", "TIME", text)  # html run table
     text = re.sub(r"\d+\.\d\d s \| \d+\.\dk", "TIME", text)  # markdown run table
+    text = re.sub(r"stepping loop \d+\.\d\d s \(CS\) and \d+\.\d\d s \(ME\)", "stepping loops TIME", text)  # ME section
     return re.sub(r"steps in \d+\.\d s of stepping loops \(\d+\.\dk steps/s on average; the whole report took "
                   r"\d+\.\d s", "steps in TIME", text)
 
