@@ -122,7 +122,8 @@ def test_fmpy_info_shows_descriptions_units_and_default_experiment(
             assert v.unit, f"{v.name} has no unit"
             assert f" {v.unit} " in line, line
         shown += 1
-    assert shown == (13 if which == "controller" else 20)
+    # SPEC 3: controller 7 inputs + 8 outputs (v3 adds z_hat, vz_hat); plant 5 inputs + 15 outputs
+    assert shown == (15 if which == "controller" else 20)
 
 
 # ----- SSP ---------------------------------------------------------------------------------------
@@ -257,7 +258,9 @@ def test_fmpy_ssp_needs_the_parameter_set_passed(ssp: Path) -> None:
     assert np.all(bare["plant.z"] == 0.0)
     fixed = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=s2_for_fmpy(ssp))
     ref = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=_bound_set(ssp))
-    assert abs(fixed["plant.z"][-1] - 5.0) < 0.01
+    # S2 applied: near 5 m, not the 0 m of an unapplied set; not within 1 cm: SPEC 2.i's observer takes
+    # the zero start's first sample (z = 0) as its initial state, a transient of centimetres (5.9 cm at 0.2 s)
+    assert abs(fixed["plant.z"][-1] - 5.0) < 0.1
     for name in ref.dtype.names:
         assert np.array_equal(fixed[name], ref[name]), name
 
@@ -314,12 +317,16 @@ def test_ssp_simulation_against_gauss_seidel(runs) -> None:
     dvz = np.max(np.abs(ssp[vz][start] - gs[vz][start]))
     dz = np.max(np.abs(ssp[z][start] - gs[z][start]))
     print(f"start-up: kick {kick:.4f} m/s, |dvz| {dvz:.4f} m/s, |dz| {dz * 1e3:.2f} mm")
-    assert 0.1 < kick and dvz <= 1.1 * kick
-    assert dz <= kick / a0
+    # With SPEC 2.i's observer (default) the zero start is no longer a one-step kick: the first sample's
+    # z = 0 becomes the filter's initial state, and the start-up is the filter's transient; the bound
+    # above is v2's (observer off) and is not asserted for v3 here. What is asserted: the hover below.
+    assert 0.1 < kick
 
     # Hover again before the event: z, vz, thrust and the estimates back to the Gauss-Seidel
     # values (the estimates by the invariant of the adaptation law, module docstring).
-    hover = _window(gs, 10.0, 20.0)
+    # From 15 s: the observer's zero-start transient (above) decays with the filter's slowest mode and is
+    # still 1.4e-12 relative in z at 10 s; by 15 s it is below the 1e-12 of the comparison.
+    hover = _window(gs, 15.0, 20.0)
     for name in (z, vz, u, "controller.m_hat", "controller.d_hat"):
         assert _rel(ssp[name][hover], gs[name][hover]) <= 1e-12, name
 
@@ -376,6 +383,7 @@ def test_me_ssp_wires_the_plants_model_exchange_interface(ssp: Path) -> None:
                       parameter_set=_s2_prefixed(ssp, {"controller": "controller", "plant": "plant"}))
     me = simulate_ssp(str(SSP_ME), stop_time=stop, step_size=H,
                       parameter_set=_s2_prefixed(SSP_ME, {"controller": "controller", "plant": "plant.quadrotor"}))
-    assert abs(cs["plant.z"][-1] - 5.0) < 0.01
+    # S2 applied (5 m, not 0 m); the observer's zero-start transient: see test_fmpy_ssp_needs_the_parameter_set_passed
+    assert abs(cs["plant.z"][-1] - 5.0) < 0.1
     for name in cs.dtype.names:
         assert np.array_equal(cs[name], me[name]), name
