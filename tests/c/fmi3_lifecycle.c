@@ -198,6 +198,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     const char *path = argv[1], *token = argv[2];
+    int offers_me = 0; /* --me: the FMU has Model Exchange (the plant, issue 18) */
     for (int a = 3; a < argc; a++) {
         const char *rest;
         fmi3ValueReference vr;
@@ -211,6 +212,8 @@ int main(int argc, char **argv) {
             out_vr[n_out++] = (fmi3ValueReference)strtoul(argv[++a], NULL, 10);
         } else if (!strcmp(argv[a], "-t") && a + 1 < argc) {
             time_vr = (fmi3ValueReference)strtoul(argv[++a], NULL, 10), have_time = 1;
+        } else if (!strcmp(argv[a], "--me")) {
+            offers_me = 1;
         } else if (!strcmp(argv[a], "-n") && a + 1 < argc) {
             steps = strtol(argv[++a], NULL, 10);
         } else if (!strcmp(argv[a], "--panic") && a + 1 < argc) {
@@ -258,11 +261,21 @@ int main(int argc, char **argv) {
                                   0, &messages, logger, NULL) ||
         F.InstantiateCoSimulation(NULL, token, "", false, true, false, false, NULL, 0, &messages,
                                   logger, NULL) ||
-        F.InstantiateModelExchange("me", token, "", false, true, &messages, logger) ||
+        (!offers_me && F.InstantiateModelExchange("me", token, "", false, true, &messages, logger)) ||
         F.InstantiateScheduledExecution("se", token, "", false, true, &messages, logger, NULL,
                                         NULL, NULL)) {
         fprintf(stderr, "an instantiation that must fail returned an instance\n");
         failures++;
+    }
+
+    if (offers_me) { /* a valid instantiation there: it must succeed and free cleanly */
+        fmi3Instance me = F.InstantiateModelExchange("me", token, "", false, true, &messages, logger);
+        if (!me) {
+            fprintf(stderr, "fmi3InstantiateModelExchange failed on an FMU with Model Exchange\n");
+            failures++;
+        } else {
+            F.FreeInstance(me);
+        }
     }
 
     fmi3Instance c = instantiate("lifecycle", token);

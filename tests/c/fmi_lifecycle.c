@@ -204,12 +204,15 @@ int main(int argc, char **argv) {
     F.DoStep = (DoStepFn)symbol(lib, path, "fmi2DoStep");
     F.GetRealStatus = (GetRealStatusFn)symbol(lib, path, "fmi2GetRealStatus");
 
-    /* error paths of fmi2Instantiate: each must give NULL and leak nothing */
+    /* error paths of fmi2Instantiate: each must give NULL and leak nothing; fmi2ModelExchange is
+       one only for an FMU without Model Exchange (the plant has it since issue 18: it exports
+       fmi2GetDerivatives, and its ME instance is flown by tests/me_hardening.rs) */
+    const int offers_me = dlsym(lib, "fmi2GetDerivatives") != NULL;
     const fmi2CallbackFunctions no_mem = {logger, NULL, NULL, NULL, &messages};
     if (F.Instantiate("bad", fmi2CoSimulation, "{not-the-guid}", "", &callbacks, 0, 1) ||
         F.Instantiate("bad", fmi2CoSimulation, guid, "", NULL, 0, 1) ||
         F.Instantiate(NULL, fmi2CoSimulation, guid, "", &callbacks, 0, 1) ||
-        F.Instantiate("bad", fmi2ModelExchange, guid, "", &callbacks, 0, 1) ||
+        (!offers_me && F.Instantiate("bad", fmi2ModelExchange, guid, "", &callbacks, 0, 1)) ||
         F.Instantiate("bad", fmi2CoSimulation, guid, "", &no_mem, 0, 1) ||
         F.Instantiate("bad", fmi2CoSimulation, guid, "http://x", &callbacks, 0, 1)) {
         fprintf(stderr, "fmi2Instantiate accepted an invalid argument\n");

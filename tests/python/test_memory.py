@@ -333,7 +333,8 @@ def test_valgrind_fmi3_life_cycle(model: str, lifecycle_driver3: Path, tmp_path:
     assert md.fmiVersion == "3.0"
     unzipped = Path(extract(str(fmu), unzipdir=str(tmp_path / "fmu")))
     lib = unzipped / "binaries" / "x86_64-linux" / f"{model}.so"
-    valgrind(lifecycle_driver3, lib, md.guid, fmi3_args(md, RUNS[model]) + ["-n", "1000"])
+    me = ["--me"] if md.modelExchange is not None else []  # the plant: ME instantiation is valid (issue 18)
+    valgrind(lifecycle_driver3, lib, md.guid, fmi3_args(md, RUNS[model]) + me + ["-n", "1000"])
 
 
 def test_valgrind_fmi3_probe_panic_and_strings(lifecycle_driver3: Path) -> None:
