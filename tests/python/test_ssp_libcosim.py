@@ -155,8 +155,10 @@ def test_libcosim_is_a_jacobi_master_with_initialised_connectors(runs) -> None:
 
 def test_libcosim_s2_at_25s_against_the_jacobi_run(runs) -> None:
     lc, jac = runs["libcosim"], runs["fmpy"]
-    # The start: the zero start's kick has gone from both runs by the hover before the event.
-    hover = _window(jac, 10.0, 20.0)
+    # The start: the zero start's kick has gone from both runs by the hover before the event. From
+    # 15 s: SPEC 2.i's observer takes the zero start's first sample as its state, a transient that is
+    # still 1.4e-12 relative in z at 10 s (as in test_distribution's Gauss-Seidel comparison).
+    hover = _window(jac, 15.0, 20.0)
     for name in ("plant.z", "plant.vz", "controller.thrust", "controller.m_hat",
                  "controller.d_hat"):
         d = np.max(np.abs(lc[name][hover] - jac[name][hover]) / np.maximum(1.0, np.abs(jac[name][hover])))
@@ -201,7 +203,7 @@ def test_libcosim_ignores_fmi2_enumerations(ssp: Path, controller_fmu: Path,
         others = {v.name for v in md.modelVariables if v.type != "Enumeration"}
         assert set(variables[comp][1]) == others, comp
         if comp == "controller":
-            assert enums == {"law", "derivative_form", "adaptation", "anti_windup", "regressor"}
+            assert enums == {"law", "derivative_form", "adaptation", "anti_windup", "regressor", "observer"}
 
 
 def _rewritten(ssp: Path, tmp_path: Path, edits: dict, extra: dict | None = None) -> Path:
