@@ -102,6 +102,19 @@ def _view(array: Array, start: int, n: int) -> Array:
 
 
 # ---------------------------------------------------------------------------------- FMUs
+def start_instance(inst, parameters: Mapping[str, ParamValue], start_time: float, stop_time: float | None) -> None:  # type: ignore[no-untyped-def]
+    """Instantiate ``inst`` (or reset a used one) and set ``parameters``, refusing unknown names:
+    the start both FMU components (CS here, the ME plant in plant_me.py) share."""
+    if inst.instantiated:
+        inst.reset(start_time, stop_time)
+    else:
+        inst.instantiate(start_time, stop_time)
+    unknown = [n for n in parameters if n not in inst.variables]
+    if unknown:
+        raise FMUInterfaceError(f"{inst.path.name} has no parameter(s) {', '.join(unknown)} (SPEC section 3)")
+    inst.set_parameters(parameters)
+
+
 class FMUComponent:
     """A Co-Simulation FMU as a :class:`Component`.
 
@@ -146,14 +159,7 @@ class FMUComponent:
         """Instantiate (or ``fmi2Reset`` a used instance), set ``parameters`` and the inputs, leave
         initialization mode and read the initial outputs."""
         inst = self.instance
-        if inst.instantiated:
-            inst.reset(start_time, stop_time)
-        else:
-            inst.instantiate(start_time, stop_time)
-        unknown = [n for n in parameters if n not in inst.variables]
-        if unknown:
-            raise FMUInterfaceError(f"{inst.path.name} has no parameter(s) {', '.join(unknown)} (SPEC section 3)")
-        inst.set_parameters(parameters)
+        start_instance(inst, parameters, start_time, stop_time)
         self._bind()
         if self.fixed_inputs:
             zeros = (ctypes.c_double * len(self.fixed_inputs))()

@@ -37,7 +37,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Model
 from fmpy.fmi3 import FMU3Model
 
-from .components import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STEP_INPUTS, StepFailure, StepFunction
+from .components import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_STEP_INPUTS, StepFailure, StepFunction, start_instance
 from .fmi import FMIError, FMUInstance, FMUInterfaceError, ParamValue
 from .fmi3 import FMU3Instance
 
@@ -267,14 +267,7 @@ class PlantME:
     def start(self, parameters: Mapping[str, ParamValue], start_time: float = 0.0, stop_time: float | None = None) -> None:
         inst = self.instance
         names = inst.CALL_NAMES
-        if inst.instantiated:
-            inst.reset(start_time, stop_time)
-        else:
-            inst.instantiate(start_time, stop_time)
-        unknown = [n for n in parameters if n not in inst.variables]
-        if unknown:
-            raise FMUInterfaceError(f"{inst.path.name} has no parameter(s) {', '.join(unknown)} (SPEC section 3)")
-        inst.set_parameters(parameters)
+        start_instance(inst, parameters, start_time, stop_time)
         self._bind()
         zeros = (ctypes.c_double * len(self.fixed_inputs))()
         for setter in (inst.real_setter(self.fixed_inputs, zeros), self._set):
