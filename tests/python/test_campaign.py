@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from hoverload.campaign.design import FACTOR_NAMES, point_seed
-from hoverload.campaign.report import hold_rates, wilson
+from hoverload.campaign.report import hold_rates, v3_beside_v2, wilson
 from hoverload.campaign.schema import BUILTIN_DIR, CampaignError, check_against_fmus, load, parse
 from hoverload.campaign.verdicts import metrics, verdicts
 from hoverload.master import RECORD_DTYPE
@@ -25,9 +25,10 @@ ENVELOPE_TEXT = (BUILTIN_DIR / "envelope.toml").read_text()
 def test_envelope_and_quick_are_spec_7() -> None:
     env, quick = load("envelope"), load("quick")
     assert env.points >= 2000 and env.laws == ("lrsmc", "stsmc")
+    assert env.observers == quick.observers == ("kalman", "off")  # SPEC 7, v3: every point flown by both
     assert [(s.x, s.y, s.n) for s in env.slices] == [("payload_ratio", "margin", 15), ("noise", "step", 15)]
-    assert [(s.x, s.y, s.n) for s in quick.slices] == [("payload_ratio", "margin", 7), ("noise", "step", 7)]
-    assert len(env) == 2 * (2048 + 15 * 15 + 15 * 5) and len(quick) == 2 * (100 + 7 * 7 + 7 * 5)
+    assert [(s.x, s.y, s.n) for s in quick.slices] == [("payload_ratio", "margin", 5), ("noise", "step", 5)]
+    assert len(env) == 2 * 2 * (2048 + 15 * 15 + 15 * 5) and len(quick) == 2 * 2 * (64 + 5 * 5 + 5 * 5)
     assert env.factors["step"].values == (0.001, 0.002, 0.005, 0.01, 0.02)
     assert (env.factors["m0"].lo, env.factors["m0"].hi, env.factors["margin"].lo, env.factors["margin"].hi) == (1.0, 4.0, 1.15, 3.0)
     assert env.base["m0"] == 1.8 and env.base["payload_ratio"] * 1.8 == pytest.approx(1.0, rel=1e-15)
@@ -38,15 +39,19 @@ def test_the_design_is_reproducible_and_quick_is_a_prefix_of_envelope() -> None:
     env, quick = load("envelope").runs(), load("quick").runs()
     assert load("envelope").runs() == env  # reproducible
     q_sobol = [r for r in quick if r.group == "sobol"]
-    assert len(q_sobol) == 200 and q_sobol == env[:200]  # same indices, factors, seeds
+    assert len(q_sobol) == 256 and q_sobol == env[:256]  # same indices, factors, seeds
     assert [r.index for r in env] == list(range(len(env)))
-    for r in env[:4096]:  # every Sobol point inside its ranges, both laws at the same point and noise
+    for r in env[:8192]:  # every Sobol point inside its ranges, both laws at the same point and noise
         f = load("envelope").factors
         assert all(f[n].values and r.values[n] in f[n].values or f[n].lo <= r.values[n] <= f[n].hi for n in FACTOR_NAMES)
-    assert env[0].values == env[1].values and env[0].seed == env[1].seed and env[0].law != env[1].law
-    assert len({r.seed for r in env}) == len(env) // 2  # one seed per point, none shared
+    # run (p * 2 + law) * 2 + observer: the four runs of a point share its factors and its noise
+    first = env[:4]
+    assert [(r.point, r.law, r.observer) for r in first] == [(0, "lrsmc", "kalman"), (0, "lrsmc", "off"),
+                                                             (0, "stsmc", "kalman"), (0, "stsmc", "off")]
+    assert all(r.values == env[0].values and r.seed == env[0].seed for r in first) and env[4].point == 1
+    assert len({r.seed for r in env}) == len(env) // 4  # one seed per point, none shared
     assert env[0].seed == point_seed(20261215, 0)
-    steps = {r.values["step"] for r in env[:4096]}
+    steps = {r.values["step"] for r in env[:8192]}
     assert steps == {0.001, 0.002, 0.005, 0.01, 0.02}
     other = parse(ENVELOPE_TEXT.replace("seed = 20261215", "seed = 1"), "x").runs()
     assert other[0].values != env[0].values  # the seed is the design's
@@ -54,14 +59,14 @@ def test_the_design_is_reproducible_and_quick_is_a_prefix_of_envelope() -> None:
 
 def test_slices_are_grids_at_the_base_point() -> None:
     quick = load("quick")
-    pm = [r for r in quick.runs() if r.group == "payload_margin" and r.law == "lrsmc"]
-    assert len(pm) == 49
-    assert sorted({r.values["payload_ratio"] for r in pm}) == pytest.approx(list(np.linspace(0.1, 1.0, 7)))
-    assert sorted({r.values["margin"] for r in pm}) == pytest.approx(list(np.linspace(1.15, 3.0, 7)))
+    pm = [r for r in quick.runs() if r.group == "payload_margin" and r.law == "lrsmc" and r.observer == "kalman"]
+    assert len(pm) == 25
+    assert sorted({r.values["payload_ratio"] for r in pm}) == pytest.approx(list(np.linspace(0.1, 1.0, 5)))
+    assert sorted({r.values["margin"] for r in pm}) == pytest.approx(list(np.linspace(1.15, 3.0, 5)))
     for r in pm:
         assert r.values["m0"] == 1.8 and r.values["motor_tau"] == 0.02 and r.values["noise"] == 1.0 and r.values["step"] == 0.001
-    ns = [r for r in quick.runs() if r.group == "noise_step" and r.law == "stsmc"]
-    assert len(ns) == 35 and {r.values["step"] for r in ns} == {0.001, 0.002, 0.005, 0.01, 0.02}
+    ns = [r for r in quick.runs() if r.group == "noise_step" and r.law == "stsmc" and r.observer == "off"]
+    assert len(ns) == 25 and {r.values["step"] for r in ns} == {0.001, 0.002, 0.005, 0.01, 0.02}
 
 
 # ---------------------------------------------------------------- metrics and verdicts on synthetic records
@@ -169,23 +174,53 @@ def test_never_back_and_never_left() -> None:
 
 def _row(**kw: object) -> dict[str, object]:
     row: dict[str, object] = {"status": "ok", "law": "lrsmc", "peak_e_pickup": 0.1, "peak_e_release": 0.1,
-                              "back_pickup": 1.0, "back_release": 1.0, "mass_error": 0.01}
+                              "back_pickup": 1.0, "back_release": 1.0, "mass_error": 0.01,
+                              "chatter_1": 0.02, "chatter_2": 0.01, "chatter_3": 0.03}
     row.update(kw)
     return row
 
 
 def test_the_holds_rule() -> None:
-    assert verdicts(_row()) == {"altitude_holds": True, "mass_holds": True, "holds": True}
-    assert verdicts(_row(peak_e_pickup=0.3, peak_e_release=0.5, back_pickup=5.0, back_release=5.0, mass_error=0.1))["holds"]
+    def v(a: bool, m: bool | None, s: bool, h: bool) -> dict[str, bool | None]:
+        return {"altitude_holds": a, "mass_holds": m, "thrust_smooth": s, "holds": h}
+
+    assert verdicts(_row()) == v(True, True, True, True)
+    assert verdicts(_row(peak_e_pickup=0.3, peak_e_release=0.5, back_pickup=5.0, back_release=5.0, mass_error=0.1,
+                         chatter_1=0.05, chatter_2=0.05, chatter_3=0.05))["holds"]
     for change in ({"peak_e_pickup": 0.30000001}, {"peak_e_release": 0.50000001}, {"back_pickup": 5.001},
                    {"back_release": math.inf}):
-        assert verdicts(_row(**change)) == {"altitude_holds": False, "mass_holds": True, "holds": False}
-    assert verdicts(_row(mass_error=0.1000001)) == {"altitude_holds": True, "mass_holds": False, "holds": False}
-    assert verdicts(_row(law="stsmc", mass_error=math.nan)) == {"altitude_holds": True, "mass_holds": None, "holds": True}
+        assert verdicts(_row(**change)) == v(False, True, True, False)
+    assert verdicts(_row(mass_error=0.1000001)) == v(True, False, True, False)
+    assert verdicts(_row(law="stsmc", mass_error=math.nan)) == v(True, None, True, True)
+    for k in (1, 2, 3):  # thrust smooth: <= 5 % in every segment, both laws; a NaN chatter is not smooth
+        for law, mass in (("lrsmc", True), ("stsmc", None)):
+            extra = {"mass_error": math.nan} if law == "stsmc" else {}
+            assert verdicts(_row(law=law, **{f"chatter_{k}": 0.0500001}, **extra)) == v(True, mass, False, False)
+            assert verdicts(_row(law=law, **{f"chatter_{k}": math.nan}, **extra)) == v(True, mass, False, False)
     for status in ("diverged", "fmi2Discard", "fmi2Error", "failed"):
-        nan = dict.fromkeys(("peak_e_pickup", "peak_e_release", "back_pickup", "back_release", "mass_error"), math.nan)
-        assert verdicts(_row(status=status, **nan)) == {"altitude_holds": False, "mass_holds": False, "holds": False}
+        nan = dict.fromkeys(("peak_e_pickup", "peak_e_release", "back_pickup", "back_release", "mass_error",
+                             "chatter_1", "chatter_2", "chatter_3"), math.nan)
+        assert verdicts(_row(status=status, **nan)) == v(False, False, False, False)
         assert verdicts(_row(status=status, law="stsmc", **nan))["mass_holds"] is None
+
+
+def test_chatter_of_each_segment_is_spec_5s() -> None:
+    """The rows' chatter_1..3 are SPEC 5's chatter of each mission segment (hoverload.report.metrics, tested
+    against an analytic case and a brute force in test_chatter.py), and the smooth verdict follows them."""
+    from hoverload.report.metrics import chatter
+
+    rec = _record()
+    t = rec["time"]
+    k = np.arange(t.size)
+    rec["thrust"] = 20.0 + np.where(t < 15.0, 0.2, np.where(t < 30.0, 1.5, 0.4)) * np.where(k % 2 == 0, 1.0, -1.0)
+    m = metrics(rec, "lrsmc")
+    for j, (a, b) in enumerate(((0.0, 15.0), (15.0, 30.0), (30.0, 45.0)), 1):
+        assert m[f"chatter_{j}"] == chatter(t, rec["thrust"], a, b).relative
+    # an alternating +-A about 20 N at 10 ms: of the 11 samples within +-0.05 s, 6 (odd offsets) have the
+    # other sign, so the centred mean is -+A/11 and the rms A*(1 + 1/11); the segment's mean is 20 N
+    assert m["chatter_2"] == pytest.approx(1.5 * (1 + 1 / 11) / 20.0, rel=1e-9)
+    row = _row(**{f"chatter_{j}": m[f"chatter_{j}"] for j in (1, 2, 3)})
+    assert verdicts(row)["thrust_smooth"] is False and m["chatter_1"] < 0.05 and m["chatter_3"] < 0.05
 
 
 def test_wilson_interval() -> None:
@@ -193,12 +228,44 @@ def test_wilson_interval() -> None:
     lo, hi = wilson(8, 10)
     assert (round(lo, 4), round(hi, 4)) == (0.4902, 0.9433)
     assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0 and math.isnan(wilson(0, 0)[0])
-    cols = {"index": np.arange(4), "law": np.array(["lrsmc"] * 2 + ["stsmc"] * 2, dtype=object),
-            "altitude_holds": np.array([True, False, True, True]), "mass_holds": np.array([True, True, None, None], dtype=object),
-            "holds": np.array([True, False, True, True])}
-    rates = {(r["law"], r["verdict"]): (r["holds"], r["n"]) for r in hold_rates(cols)}
-    assert rates == {("lrsmc", "altitude"): (1, 2), ("lrsmc", "mass"): (2, 2), ("lrsmc", "holds"): (1, 2),
-                     ("stsmc", "altitude"): (2, 2), ("stsmc", "holds"): (2, 2)}
+    cols = {"index": np.arange(6), "law": np.array(["lrsmc"] * 3 + ["stsmc"] * 3, dtype=object),
+            "observer": np.array(["kalman", "kalman", "off"] * 2, dtype=object),
+            "altitude_holds": np.array([True, False, True, True, True, False]),
+            "mass_holds": np.array([True, True, False, None, None, None], dtype=object),
+            "thrust_smooth": np.array([True, True, False, False, True, True]),
+            "holds": np.array([True, False, False, False, True, False])}
+    rates = hold_rates(cols)
+    got = {(r["law"], r["observer"], r["verdict"]): (r["holds"], r["n"]) for r in rates}
+    assert got == {("lrsmc", "kalman", "altitude"): (1, 2), ("lrsmc", "kalman", "mass"): (2, 2),
+                   ("lrsmc", "kalman", "smooth"): (2, 2), ("lrsmc", "kalman", "holds"): (1, 2),
+                   ("lrsmc", "off", "altitude"): (1, 1), ("lrsmc", "off", "mass"): (0, 1),
+                   ("lrsmc", "off", "smooth"): (0, 1), ("lrsmc", "off", "holds"): (0, 1),
+                   ("stsmc", "kalman", "altitude"): (2, 2), ("stsmc", "kalman", "smooth"): (1, 2),
+                   ("stsmc", "kalman", "holds"): (1, 2), ("stsmc", "off", "altitude"): (0, 1),
+                   ("stsmc", "off", "smooth"): (1, 1), ("stsmc", "off", "holds"): (0, 1)}
+    beside = {(d["law"], d["verdict"]): d["difference"] for d in v3_beside_v2(rates)}
+    assert beside[("lrsmc", "altitude")] == 0.5 - 1.0 and beside[("stsmc", "smooth")] == 0.5 - 1.0
+    assert ("stsmc", "mass") not in beside
+
+
+def test_paired_losses_count_points_where_one_setting_holds_and_the_other_not() -> None:
+    from hoverload.campaign.report import paired_losses
+
+    n = 6  # points 0-5, lrsmc only, each flown kalman then off
+    point = np.repeat(np.arange(n), 2)
+    observer = np.array(["kalman", "off"] * n, dtype=object)
+    alt_on = np.array([1, 1, 0, 0, 1, 0], bool)   # v3
+    alt_off = np.array([1, 0, 1, 1, 1, 0], bool)  # v2: v3 loses points 2 and 3, gains point 1
+    cols = {"index": np.arange(2 * n), "point": point, "law": np.full(2 * n, "lrsmc", dtype=object), "observer": observer,
+            "altitude_holds": np.ravel(np.column_stack([alt_on, alt_off])),
+            "mass_holds": np.ones(2 * n, bool), "thrust_smooth": np.ones(2 * n, bool), "holds": np.ones(2 * n, bool)}
+    for f in FACTOR_NAMES:
+        cols[f] = np.zeros(2 * n)
+    cols["noise"] = np.repeat(np.array([0.0, 0.0, 2.0, 2.0, 0.0, 2.0]), 2)  # the losses are at noise 2
+    got = {d["verdict"]: d for d in paired_losses(cols, np.ones(2 * n, bool))}
+    assert (got["altitude"]["points"], got["altitude"]["lost"], got["altitude"]["gained"]) == (6, 2, 1)
+    assert got["altitude"]["where"][0] == ("noise", "2", 2, 3)  # the bin that loses most on balance first
+    assert (got["mass"]["lost"], got["mass"]["gained"], got["mass"]["where"]) == (0, 0, [])
 
 
 # ---------------------------------------------------------------- the schema
@@ -215,6 +282,9 @@ def test_wilson_interval() -> None:
     (("noise = [0.0, 2.0]", 'noise = "loud"'), "factors.noise: 'loud' is not a finite number", "noise >= 0"),
     (("points = 2048", "points = -1"), "points: -1 is not an integer >= 0", "an integer >= 0"),
     (('laws = ["lrsmc", "stsmc"]', 'laws = ["pid"]'), "laws", "lrsmc, stsmc"),
+    (('observers = ["kalman", "off"]', 'observers = ["luenberger"]'), "observers", "kalman, off"),
+    (('observers = ["kalman", "off"]', 'observers = ["off", "off"]'), "observers", "distinct observer settings"),
+    (("[base]", "[controller]\nobserver = 2\n\n[base]"), "controller.observer: set by the mission", "any other parameter"),
     (("m0 = 1.8\n", ""), "base.m0", "m0 > 0"),
     (('x = "noise"', 'x = "volume"'), "slices[1].x: 'volume' is not a factor", "m0, payload_ratio"),
     (("n = 15\n\n[[slices]]", "n = 1\n\n[[slices]]"), "slices[0].n: 1 is not an integer >= 2", "an integer >= 2"),
@@ -236,8 +306,11 @@ def test_a_good_user_file_and_a_missing_one(tmp_path: Path) -> None:
     path = tmp_path / "mine.toml"
     path.write_text(ENVELOPE_TEXT.replace('name = "envelope"', 'name = "mine"').replace("points = 2048", "points = 8"))
     mine = load(path)
-    assert mine.name == "mine" and mine.source == str(path) and len(mine) == 2 * (8 + 225 + 75)
-    assert mine.runs()[:16] == load("envelope").runs()[:16]
+    assert mine.name == "mine" and mine.source == str(path) and len(mine) == 2 * 2 * (8 + 225 + 75)
+    assert mine.runs()[:32] == load("envelope").runs()[:32]
+    one = parse(path.read_text().replace('observers = ["kalman", "off"]', ""), "one.toml")
+    assert one.observers == ("kalman",) and len(one) == 2 * (8 + 225 + 75)  # default: SPEC v3's observer only
+    assert [r.index for r in one.runs()[:4]] == [0, 1, 2, 3] and one.runs()[1].law == "stsmc"
     with pytest.raises(CampaignError, match="no such campaign file, and not a built-in campaign"):
         load(tmp_path / "absent.toml")
     with pytest.raises(CampaignError, match="not valid TOML"):
@@ -260,3 +333,9 @@ def test_fmu_ranges_are_checked_before_anything_runs(controller_fmu: Path, plant
         with pytest.raises(CampaignError) as err:
             check_against_fmus(campaign, ctrl, plant)
         assert str(err.value).startswith("mine.toml: ") and expected in str(err.value), str(err.value)
+    # a v2 controller (no observer parameter) cannot fly a campaign: every run sets its observer
+    import types
+
+    v2 = types.SimpleNamespace(modelVariables=[v for v in ctrl.modelVariables if v.name != "observer"])
+    with pytest.raises(CampaignError, match="the controller FMU has no parameter observer"):
+        check_against_fmus(load("quick"), v2, plant)

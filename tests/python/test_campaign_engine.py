@@ -29,9 +29,10 @@ from hoverload.campaign.store import Store, differences
 from hoverload.campaign.worker import fly_local
 
 SMALL = (BUILTIN_DIR / "envelope.toml").read_text().replace('name = "envelope"', 'name = "small"').replace(
-    "points = 2048", "points = 8").replace("[0.001, 0.002, 0.005, 0.01, 0.02]", "[0.002, 0.005]").replace(
+    "points = 2048", "points = 4").replace("[0.001, 0.002, 0.005, 0.01, 0.02]", "[0.002, 0.005]").replace(
     "step = 0.001", "step = 0.005").replace("n = 15", "n = 2")
-"""8 Sobol points and two 2-point slices (payload x margin 2 x 2, noise x step 2 x 2), each flown by both laws."""
+"""4 Sobol points and two 2-point slices (payload x margin 2 x 2, noise x step 2 x 2), each flown by both laws
+and both observer settings (SPEC v3's factor: every row test below covers it)."""
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +40,8 @@ def small(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Campaign]:
     path = tmp_path_factory.mktemp("campaign") / "small.toml"
     path.write_text(SMALL)
     campaign = parse(SMALL, str(path), source=str(path))
-    assert len(campaign) == 2 * (8 + 4 + 4)
+    assert len(campaign) == 2 * 2 * (4 + 4 + 4) == 48
+    assert {(r.law, r.observer) for r in campaign.runs()} == {(law, o) for law in ("lrsmc", "stsmc") for o in ("kalman", "off")}
     return path, campaign
 
 
@@ -87,7 +89,8 @@ def _kill_group(proc: subprocess.Popen[bytes]) -> None:
 def test_one_worker_equals_the_plain_loop_bit_for_bit(one_worker: Path, reference) -> None:  # type: ignore[no-untyped-def]
     stored = Store(one_worker).read()
     assert differences(stored, reference) == []
-    assert stored.num_rows == 32 and stored.column("index").to_pylist() == list(range(32))
+    assert stored.num_rows == 48 and stored.column("index").to_pylist() == list(range(48))
+    assert stored.column("observer").to_pylist()[:4] == ["kalman", "off", "kalman", "off"]
     assert set(stored.column("status").to_pylist()) <= {"ok", "fmi2Discard"}  # fmi2Discard: motor_tau ~ 0 (plant)
     assert not list((one_worker / "runs").glob(".*tmp"))
     assert (one_worker / "report.md").is_file() and (one_worker / "report.html").stat().st_size > 50_000
@@ -103,7 +106,7 @@ def test_two_workers_a_prefix_and_a_resume_give_the_same_rows(small: tuple[Path,
         run_campaign(small[1], out, controller_fmu=controller_fmu, plant_fmu=plant_fmu, workers=2, progress=False)
     second = run_campaign(small[1], out, controller_fmu=controller_fmu, plant_fmu=plant_fmu, workers=2, resume=True,
                           progress=False, report=False)
-    assert second.flown == 21 and second.errors == []
+    assert second.flown == 37 and second.errors == []
     assert differences(Store(out).read(), reference) == []
     other = parse(SMALL.replace("seed = 20261215", "seed = 3"), "other.toml")
     with pytest.raises(ValueError, match="another definition"):
@@ -113,7 +116,7 @@ def test_two_workers_a_prefix_and_a_resume_give_the_same_rows(small: tuple[Path,
 def test_failed_and_diverged_runs_are_rows(controller_fmu: Path, plant_fmu: Path, tmp_path: Path) -> None:
     # d_bias = 200 N lifts any of these vehicles past 100 m within 2 s; thrust_min above the limit is refused
     # by the controller at fmi2ExitInitializationMode. Neither stops the campaign.
-    text = SMALL.replace("points = 8", "points = 2")
+    text = SMALL.replace("points = 4", "points = 2")
     diverging = parse(text.replace("[base]", "[plant]\nd_bias = 200.0\n\n[base]"), "diverging.toml")
     refused = parse(text.replace("[base]", "[controller]\nthrust_min = 1000.0\n\n[base]"), "refused.toml")
     for campaign, status in ((diverging, "diverged"), (refused, "fmi2Error")):
@@ -156,7 +159,7 @@ def test_a_client_killed_with_sigkill_and_resumed_ends_with_the_same_rows(small:
     finally:
         _kill_group(proc)  # its orphaned worker processes
     stored = Store(out).stored()
-    assert 3 <= len(stored) < 32, "the client was killed after the campaign ended: nothing was tested"
+    assert 3 <= len(stored) < 48, "the client was killed after the campaign ended: nothing was tested"
     resumed = _cli("campaign", str(small[0]), "--out", str(out), "--workers", "2", "--resume", "--quiet", *fmus)
     try:
         assert resumed.wait(timeout=300) == 0, resumed.stdout.read().decode()[-2000:]  # type: ignore[union-attr]
@@ -182,7 +185,7 @@ def test_a_worker_killed_mid_run_loses_nothing(small: tuple[Path, Campaign], ref
         assert proc.wait(timeout=300) == 0, proc.stdout.read().decode()[-2000:]  # type: ignore[union-attr]
     finally:
         _kill_group(proc)
-    assert at_kill < 32, "the worker was killed after the campaign ended: nothing was tested"
+    assert at_kill < 48, "the worker was killed after the campaign ended: nothing was tested"
     assert differences(Store(out).read(), reference) == []
 
 
@@ -246,7 +249,7 @@ def test_an_external_scheduler_with_two_worker_processes(small: tuple[Path, Camp
 def test_replay_re_flies_stored_rows_bit_for_bit(one_worker: Path, controller_fmu: Path, plant_fmu: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
     fmus = ["--fmu", str(controller_fmu), "--plant-fmu", str(plant_fmu)]
-    for run in (5, 30):  # a Sobol run (stsmc) and a slice run (lrsmc), flown by the worker on a reused rig
+    for run in (5, 30):  # a Sobol run (lrsmc, observer off) and a slice run (stsmc, kalman), on a reused rig
         assert main(["replay", str(one_worker), str(run), *fmus]) == 0
         assert "bit-identical" in capsys.readouterr().out
         for suffix in (".csv", ".json", ".png"):
@@ -273,12 +276,14 @@ def test_the_demo_links_the_campaign_report_from_the_scenario_report(one_worker:
     (out / "report.md").write_text("# Hoverload report\n\nscenarios...\n")
     (out / "report.html").write_text("<html><body><h1>Hoverload report</h1></body></html>\n")
     stored = Store(one_worker).read()
-    link_from_report(out, CampaignResult(one_worker, 32, 32, 32, 1.0, [], []))
+    link_from_report(out, CampaignResult(one_worker, 48, 48, 48, 1.0, [], []))
     md = (out / "report.md").read_text()
     assert md.startswith("# Hoverload report") and "## Robustness campaign `quick`" in md
     assert f"[report]({one_worker}/report.md)" in md
-    lr = [r for r in stored.to_pylist() if r["group"] == "sobol" and r["law"] == "lrsmc"]
-    held = sum(r["altitude_holds"] for r in lr)
-    assert f"| lrsmc | altitude holds | {held}/{len(lr)} |" in md
+    for observer, label in (("kalman", "kalman (v3)"), ("off", "off (v2)")):
+        lr = [r for r in stored.to_pylist() if r["group"] == "sobol" and r["law"] == "lrsmc" and r["observer"] == observer]
+        for verdict, column in (("altitude holds", "altitude_holds"), ("thrust smooth", "thrust_smooth")):
+            held = sum(r[column] for r in lr)
+            assert f"| lrsmc | {label} | {verdict} | {held}/{len(lr)} |" in md
     page = (out / "report.html").read_text()
     assert f'href="{one_worker}/report.html"' in page and page.index("Robustness campaign") < page.index("</body>")

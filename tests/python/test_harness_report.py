@@ -52,6 +52,8 @@ def test_every_figure_is_written_linked_and_embedded(report: Report) -> None:
     html = report.html_path.read_text()
     expected = [f"{sc.id}_{h * 1e3:g}ms.png" for sc in SCENARIOS.values() for h in sc.steps]
     expected += [f"{sc.id}_drift_{h * 1e3:g}ms.png" for sc in SCENARIOS.values() if sc.drift_times for h in sc.steps]
+    expected += [f"{sc.id}_thrust_{h * 1e3:g}ms.png" for sc in SCENARIOS.values() if sc.thrust_zoom for h in sc.steps]
+    assert {"E1_thrust_1ms.png", "E2_thrust_10ms.png"} <= set(expected)
     assert sorted(p.name for p in report.figures) == sorted(expected)
     for name in expected:
         data = (report.markdown_path.parent / name).read_bytes()
@@ -73,7 +75,7 @@ def test_every_scenario_has_its_metrics_tables(report: Report) -> None:
         text = by_id[sid]
         tables = md_tables(text)
         headers = [t[0] for t in tables]
-        assert ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean"] in headers, sid
+        assert ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean", "chatter"] in headers, sid
         if sc.reference_steps():
             assert any(h[:3] == ["law", "step", "reference change"] for h in headers), sid
         if sc.load_events():
@@ -108,6 +110,33 @@ def test_v1_beside_v2_tables_for_s2_and_e1(report: Report) -> None:
     assert float(np.max(run("lrsmc", "v1").record["m_hat"])) > float(np.max(run("lrsmc", None).record["m_hat"]))
 
 
+def test_observer_section_sets_v3_beside_v2_for_e1_and_e2(report: Report) -> None:
+    md = report.markdown_path.read_text()
+    part = md.split("## The observer (v3) beside the raw measurements (v2)", 1)[1].split("\n## ", 1)[0]
+    summary = next(t for t in md_tables(part) if t[0][:2] == ["scenario", "step"])
+    assert [row[:2] for row in summary[1:]] == [["E1", "1 ms"], ["E1", "10 ms"], ["E2", "1 ms"], ["E2", "10 ms"]]
+    for sid in ("E1", "E2"):
+        for h in SCENARIOS[sid].steps:
+            head = f"### {sid} at {h * 1e3:g} ms, observer kalman and off:"
+            section = part.split(head, 1)[1].split("\n### ", 1)[0]
+            assert f"]({sid}_thrust_{h * 1e3:g}ms.png)" in section
+            (table,) = md_tables(section)
+            assert table[0] == ["metric (SPEC 5)", "LR-SMC v3 (kalman)", "LR-SMC v2 (off)", "ST-SMC v3 (kalman)",
+                                "ST-SMC v2 (off)"]
+            labels = [row[0] for row in table[1:]]
+            assert "chatter, worst segment" in labels and any(x.startswith("ripple p-p / mean") for x in labels)
+    # the observer=off companions fly the same noise as the default runs, on the raw measurements: E1's first
+    # 10 s (climb and hover) give a different thrust, and the chatter table is computed, not copied
+    def run(law: str, comp: str | None):  # type: ignore[no-untyped-def]
+        return next(r for r in report.runs if r.scenario.id == "E1" and r.law == law and r.companion == comp
+                    and r.step == 1e-3)
+    on, off = run("lrsmc", None), run("lrsmc", "observer_off")
+    assert on.noise_seed == off.noise_seed and off.controller_parameters["observer"] == 2
+    assert not np.array_equal(on.record["thrust"], off.record["thrust"])
+    # the default runs' figures do not carry the observer=off companions (they have their own)
+    assert all(r.companion != "observer_off" for r in report.runs if r.scenario.id == "S2")
+
+
 def test_estimator_drift_section_is_there(report: Report) -> None:
     md = report.markdown_path.read_text()
     assert "## Estimator drift (E2, SPEC 4)" in md
@@ -118,7 +147,7 @@ def test_estimator_drift_section_is_there(report: Report) -> None:
 def test_claims_table_has_a_computed_verdict_per_claim(report: Report) -> None:
     md = report.markdown_path.read_text()
     claims_table = next(t for t in md_tables(md) if t[0][:2] == ["#", "claim"])
-    assert [row[0] for row in claims_table[1:]] == [str(i) for i in range(1, 9)]
+    assert [row[0] for row in claims_table[1:]] == ["1", "2", "3", "4", "4n", "5", "6", "7", "8"]
     verdicts = [row[-1].strip("*") for row in claims_table[1:]]
     assert all(v in C.VERDICTS for v in verdicts)
     assert verdicts == [c.verdict for c in report.claims]
@@ -186,5 +215,5 @@ def test_the_repository_readme_has_the_claims_block() -> None:
     text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     block = text.split(README_BEGIN, 1)[1].split(README_END, 1)[0]
     (table,) = md_tables(block)
-    assert [row[0] for row in table[1:]] == [str(i) for i in range(1, 9)]
+    assert [row[0] for row in table[1:]] == ["1", "2", "3", "4", "4n", "5", "6", "7", "8"]
     assert all(row[-1].strip("*") in C.VERDICTS for row in table[1:])

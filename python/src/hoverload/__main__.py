@@ -306,7 +306,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         from .report.document import update_readme
 
         stamp = (f"`cargo fmu demo` ({datetime.now(timezone.utc).strftime('%Y-%m-%d')}, controller FMU "
-                 f"`{report.runs[0].controller_guid}` against {report.plant_description}, SPEC v2 defaults, 1 ms; "
+                 f"`{report.runs[0].controller_guid}` against {report.plant_description}, SPEC v3 defaults, 1 ms; "
                  "verdicts computed by `python/src/hoverload/report/claims.py`, criteria in its docstring and in "
                  "`out/report.md`, which has the 10 ms column too):")
         update_readme(args.readme, report.claims, stamp)

@@ -25,7 +25,9 @@ makes the estimates' band three times wider and the command regressor's drift fa
 steps). Its CSVs keep every 100th row.
 
 Companions: ``S2`` and ``E1`` are also flown with the v1 estimator (:data:`V1_ESTIMATOR`, both
-laws), ``E2`` with eq. 26's regressor (LR-SMC), so the report can set v1 beside v2's defaults.
+laws), ``E2`` with eq. 26's regressor (LR-SMC), so the report can set v1 beside v2's defaults;
+``E1`` and ``E2`` (the scenarios with sensor noise) with ``observer=off`` (:data:`OBSERVER_OFF`, both
+laws: the v2 law on the raw measurements, SPEC 2.i), so the report can set v2's thrust beside v3's.
 
 ``S1b`` is three more steps of the ``S1a`` kind (its 10 ms run would repeat ``S1a``'s lesson at
 3.5x the cost), and ``S1p`` shows a structural property of the printed estimator (eq. 26 integrated
@@ -51,8 +53,12 @@ __all__ = [
     "E1",
     "E2",
     "V1_ESTIMATOR",
+    "OBSERVERS",
+    "OBSERVER_OFF",
+    "OBSERVER_OFF_COMPANION",
     "law_value",
     "law_name",
+    "observer_name",
     "get_scenario",
 ]
 
@@ -63,6 +69,9 @@ LAW_LABELS: Mapping[str, str] = {"lrsmc": "proposed (LR-SMC)", "stsmc": "super-t
 """Human-readable names of the laws, for tables and plots."""
 
 ParamValue = float | int | bool
+
+OBSERVERS: Mapping[str, int] = {"kalman": 1, "off": 2}
+"""The ``observer`` enumeration of the controller FMU (SPEC 2.i, v3): name -> value."""
 
 
 def law_value(law: str | int) -> int:
@@ -75,6 +84,12 @@ def law_value(law: str | int) -> int:
     if law not in LAWS.values():
         raise ValueError(f"unknown law value {law!r}")
     return int(law)
+
+
+def observer_name(controller: Mapping[str, ParamValue]) -> str:
+    """The ``observer`` setting of these controller parameters by name (absent: SPEC v3's default)."""
+    value = controller.get("observer", OBSERVERS["kalman"])
+    return next((name for name, v in OBSERVERS.items() if v == value), str(value))
 
 
 def law_name(law: str | int) -> str:
@@ -142,6 +157,9 @@ class Scenario:
     window of max |m_hat - m| and max |d_hat| is ``error_window``."""
     csv_stride: int = 1
     """Every how many rows the per-run CSV keeps (1: all; E2's 600,000 rows are thinned)."""
+    thrust_zoom: tuple[float, float] | None = None
+    """``[start, end)`` [s] of the short window the report's thrust figure shows sample by sample (the
+    thrust of a whole noisy flight is a solid band at any figure size); None: no thrust figure."""
 
     def z_ref(self, t: float) -> float:
         """The altitude reference at time ``t`` [m]."""
@@ -204,6 +222,16 @@ V1_COMPANION = Companion(
     laws=("lrsmc", "stsmc"),
     description="the v1 estimator (anti_windup=off, regressor=command; the super-twisting law has no "
     "regressor, only its integral's anti-windup changes)",
+)
+
+OBSERVER_OFF: Mapping[str, ParamValue] = {"observer": OBSERVERS["off"]}
+"""The v2 front end (SPEC 2.i): the law on the raw measurements, no observer."""
+
+OBSERVER_OFF_COMPANION = Companion(
+    name="observer_off",
+    controller=OBSERVER_OFF,
+    laws=("lrsmc", "stsmc"),
+    description="observer=off: the v2 law on the raw noisy z and vz (SPEC 2.i), beside v3's Kalman filter",
 )
 
 S1A = Scenario(
@@ -303,7 +331,8 @@ E1 = Scenario(
     },
     noise=SensorNoise(sigma_z=0.01, sigma_vz=0.02, seed=20_200_817),
     steps=(1e-3, 1e-2),
-    companions=(V1_COMPANION,),
+    companions=(V1_COMPANION, OBSERVER_OFF_COMPANION),
+    thrust_zoom=(25.0, 25.3),
 )
 
 E2_MASS = E1_VEHICLE_MASS + 1.0 + E1_TAKEOFF_LOAD
@@ -347,7 +376,9 @@ E2 = Scenario(
             laws=("lrsmc",),
             description="eq. 26's regressor u_hat_1z (regressor=command, as v1 and the paper)",
         ),
+        OBSERVER_OFF_COMPANION,
     ),
+    thrust_zoom=(300.0, 300.3),
 )
 
 SCENARIOS: Mapping[str, Scenario] = {s.id: s for s in (S1A, S1B, S2, S3, S1P, E1, E2)}

@@ -10,7 +10,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-from .report import VERDICT_LABELS, _columns, _pct, hold_rates
+from .report import OBSERVER_LABELS, VERDICT_LABELS, _columns, _pct, hold_rates
 from .runner import CampaignResult, run_campaign
 from .schema import CampaignError, load
 from .store import Store
@@ -41,19 +41,20 @@ def link_from_report(out: Path, result: CampaignResult) -> None:
              f"{result.stored} runs of mission M over the envelope and its two slices, flown on Dask "
              f"({result.flown} in this session, {result.runs_per_second:.2f} runs/s): "
              f"[report]({rel}/report.md) ([self-contained HTML]({rel}/report.html)). Hold rates over its Sobol sample:", "",
-             "| law | verdict | held | hold rate | 95 % interval |", "|---|---|---|---|---|"]
-    lines += [f"| {r['law']} | {VERDICT_LABELS[r['verdict']]} | {r['holds']}/{r['n']} | {_pct(r['rate'])} | "
-              f"{_pct(r['lo'])} - {_pct(r['hi'])} |" for r in rates]
+             "| law | observer | verdict | held | hold rate | 95 % interval |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['law']} | {OBSERVER_LABELS.get(r['observer'], r['observer'])} | {VERDICT_LABELS[r['verdict']]} | "
+              f"{r['holds']}/{r['n']} | {_pct(r['rate'])} | {_pct(r['lo'])} - {_pct(r['hi'])} |" for r in rates]
     md = out / "report.md"
     if md.is_file():
         md.write_text(md.read_text(encoding="utf-8").rstrip() + "\n" + "\n".join(lines) + "\n", encoding="utf-8")
     page = out / "report.html"
     if page.is_file():
-        rows = "".join(f"<tr><td>{r['law']}</td><td>{VERDICT_LABELS[r['verdict']]}</td><td>{r['holds']}/{r['n']}</td>"
+        rows = "".join(f"<tr><td>{r['law']}</td><td>{OBSERVER_LABELS.get(r['observer'], r['observer'])}</td>"
+                       f"<td>{VERDICT_LABELS[r['verdict']]}</td><td>{r['holds']}/{r['n']}</td>"
                        f"<td>{_pct(r['rate'])}</td><td>{_pct(r['lo'])} - {_pct(r['hi'])}</td></tr>" for r in rates)
         section = (f"<h2>Robustness campaign <code>{DEMO_CAMPAIGN}</code> (SPEC section 7)</h2><p>{result.stored} runs: "
                    f"<a href=\"{html.escape(str(rel))}/report.html\">campaign report</a>. Hold rates over its Sobol sample:</p>"
-                   f"<table><thead><tr><th>law</th><th>verdict</th><th>held</th><th>hold rate</th><th>95 % interval</th>"
+                   f"<table><thead><tr><th>law</th><th>observer</th><th>verdict</th><th>held</th><th>hold rate</th><th>95 % interval</th>"
                    f"</tr></thead><tbody>{rows}</tbody></table>")
         text = page.read_text(encoding="utf-8")
         page.write_text(text.replace("</body>", section + "</body>", 1), encoding="utf-8")

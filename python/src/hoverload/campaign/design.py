@@ -1,16 +1,18 @@
 """A campaign as data (SPEC section 7): factors, the Sobol design, the slices, and its runs.
 
-A :class:`Campaign` is a seed, a number of Sobol points, the laws every point is flown with, the
-range of each factor, the base point and the slices (grids over two factors with the others at the
-base point).  :meth:`Campaign.runs` lists every run in a fixed order: the Sobol points first
-(point ``p`` flown by each law in turn: run ``p * len(laws) + j``), then each slice's grid points.
+A :class:`Campaign` is a seed, a number of Sobol points, the laws and the observer settings every
+point is flown with (SPEC 7: ``law`` and, v3, ``observer`` are factors every point is flown by all
+of), the range of each factor, the base point and the slices (grids over two factors with the others
+at the base point).  :meth:`Campaign.runs` lists every run in a fixed order: the Sobol points first
+(point ``p`` flown by each law in turn and, per law, by each observer setting: run
+``(p * len(laws) + j) * len(observers) + o``), then each slice's grid points.
 The Sobol sequence is scipy's scrambled ``qmc.Sobol`` over all nine factors in
 :data:`FACTOR_NAMES` order, seeded with the campaign seed, so the first ``n`` points of any campaign
 with the same seed and factor ranges are the same: ``quick`` is a prefix of ``envelope``.
 
 Each run's noise seed derives from the campaign seed and the run's point (numpy ``SeedSequence``
-with the point index as spawn key): both laws of a point fly the same noise realisation, as the
-scenarios do, and no two points share one.
+with the point index as spawn key): every law and observer setting of a point flies the same noise
+realisation, as the scenarios do, and no two points share one.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ __all__ = [
     "FACTOR_NAMES",
     "FACTOR_UNITS",
     "LAW_NAMES",
+    "OBSERVER_NAMES",
     "Factor",
     "Slice",
     "RunSpec",
@@ -46,6 +49,8 @@ FACTOR_UNITS: Mapping[str, str] = {
 """What each factor's number means."""
 
 LAW_NAMES: tuple[str, ...] = ("lrsmc", "stsmc")
+OBSERVER_NAMES: tuple[str, ...] = ("kalman", "off")
+"""The controller's ``observer`` settings (SPEC 2.i): v3's Kalman filter (the default) and v2's raw inputs."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +102,8 @@ class RunSpec:
     """The nine factors (:data:`FACTOR_NAMES`)."""
     seed: int
     """Seed of the measurement noise."""
+    observer: str = "kalman"
+    """The controller's ``observer`` setting (:data:`OBSERVER_NAMES`)."""
 
 
 def point_seed(campaign_seed: int, point: int) -> int:
@@ -116,6 +123,8 @@ class Campaign:
     factors: Mapping[str, Factor]
     base: Mapping[str, float]
     slices: tuple[Slice, ...] = ()
+    observers: tuple[str, ...] = ("kalman",)
+    """The ``observer`` settings every point is flown with (:data:`OBSERVER_NAMES`)."""
     controller: Mapping[str, float | int | bool | str] = field(default_factory=dict)
     """Extra fixed controller parameters (FMI names), the same for every run."""
     plant: Mapping[str, float | int | bool | str] = field(default_factory=dict)
@@ -150,15 +159,18 @@ class Campaign:
     def runs(self) -> list[RunSpec]:
         """Every run, in index order (see the module docstring)."""
         out = []
+        per_point = len(self.laws) * len(self.observers)
         for p, (group, values) in enumerate(self.point_values()):
             seed = point_seed(self.seed, p)
             for j, law in enumerate(self.laws):
-                out.append(RunSpec(p * len(self.laws) + j, p, group, law, values, seed))
+                for o, observer in enumerate(self.observers):
+                    index = p * per_point + j * len(self.observers) + o
+                    out.append(RunSpec(index, p, group, law, values, seed, observer))
         return out
 
     def __len__(self) -> int:
         per_slice = sum(len(self.factors[s.x].grid(s.n)) * len(self.factors[s.y].grid(s.n)) for s in self.slices)
-        return (self.points + per_slice) * len(self.laws)
+        return (self.points + per_slice) * len(self.laws) * len(self.observers)
 
     # ------------------------------------------------------------------ identity
     def definition(self) -> dict[str, Any]:
@@ -168,6 +180,7 @@ class Campaign:
         d["factors"] = {k: ({"values": list(f.values)} if f.discrete else {"range": [f.lo, f.hi]}) for k, f in self.factors.items()}
         d["slices"] = [asdict(s) for s in self.slices]
         d["laws"] = list(self.laws)
+        d["observers"] = list(self.observers)
         return d
 
     @classmethod
@@ -177,7 +190,8 @@ class Campaign:
         for name, f in d["factors"].items():
             factors[name] = Factor(name, values=tuple(f["values"])) if "values" in f else Factor(name, *f["range"])
         return cls(name=d["name"], seed=int(d["seed"]), points=int(d["points"]), laws=tuple(d["laws"]), factors=factors,
-                   base=dict(d["base"]), slices=tuple(Slice(**s) for s in d["slices"]), controller=dict(d["controller"]),
+                   base=dict(d["base"]), slices=tuple(Slice(**s) for s in d["slices"]),
+                   observers=tuple(d.get("observers", ("kalman",))), controller=dict(d["controller"]),
                    plant=dict(d["plant"]), source=source)
 
     def digest(self) -> str:

@@ -4,7 +4,9 @@ M: rest on the ground at z = 0, z_ref = 5 m from t = 0; ``payload`` kg picked up
 released at 30 s; the run ends at 45 s.  The vehicle has mass ``m0``; the controller is told
 ``m0*(1 + belief_error)`` (``m_hat_start``, and ``m_nominal`` for the super-twisting law); the thrust
 limit in plant and controller is ``margin*(m0 + payload)*g``; ``motor_tau``; a sinusoidal disturbance
-``d_amplitude*sin(d_omega*t)``; RTK noise of E1 scaled by ``noise``; communication step ``step``.
+``d_amplitude*sin(d_omega*t)``; RTK noise of E1 scaled by ``noise``; communication step ``step``;
+the controller's ``observer`` (SPEC 2.i) as the run's setting, its filter parameters at their defaults
+(tuned for noise = 1) whatever the run's noise (SPEC 7).
 
 :func:`fly_run` flies one :class:`~hoverload.campaign.design.RunSpec` on a :class:`~hoverload.master.Rig`
 and returns its row (:mod:`hoverload.campaign.verdicts`): a run whose FMU call fails or that diverges
@@ -20,7 +22,7 @@ import numpy as np
 
 from ..fmi import FMIError, ParamValue, SimulationError, status_name
 from ..master import RECORD_FIELDS, Rig, Run, RunStopped, fly
-from ..scenarios import Scenario, SensorNoise
+from ..scenarios import OBSERVERS, Scenario, SensorNoise
 from .design import Campaign, RunSpec
 from .verdicts import failed_row, run_row
 
@@ -66,6 +68,7 @@ def mission_scenario(spec: RunSpec, campaign: Campaign) -> Scenario:
     """The run as a :class:`~hoverload.scenarios.Scenario` (the law is flown separately)."""
     controller, plant = mission_parameters(spec.values)
     controller.update(campaign.controller)
+    controller["observer"] = OBSERVERS[spec.observer]
     plant.update(campaign.plant)
     noise = spec.values["noise"]
     return Scenario(

@@ -91,7 +91,8 @@ def replay(out: str | Path, index: int, controller_fmu: Path, plant_fmu: Path, f
             _figure(record, row, stem.with_suffix(".png"))
             files.append(stem.with_suffix(".png"))
     sc = mission_scenario(spec, campaign)
-    meta = {"campaign": campaign.name, "run": index, "law": spec.law, "group": spec.group, "point": spec.point,
+    meta = {"campaign": campaign.name, "run": index, "law": spec.law, "observer": spec.observer, "group": spec.group,
+            "point": spec.point,
             "factors": dict(spec.values), "noise_seed": spec.seed, "controller_parameters": dict(sc.controller),
             "plant_parameters": dict(sc.plant), "row": row, "stored_row": hits[0], "identical": not differences,
             "differences": differences}
@@ -129,7 +130,7 @@ def _figure(record: np.ndarray, row: dict[str, Any], path: Path) -> None:
     if e.size and float(np.nanmax(np.abs(e))) > 1.0:  # the climb's 5 m error would hide the events
         axes[1].set_ylim(-1.0, 1.0)
     verdict = ", ".join(f"{k} {'yes' if row[k] else 'no' if row[k] is not None else 'n/a'}"
-                        for k in ("altitude_holds", "mass_holds", "holds"))
-    fig.suptitle(f"run {row['index']} ({row['law']}, {row['group']}): status {row['status']}; {verdict}; z_ref {Z_REF:g} m")
+                        for k in ("altitude_holds", "mass_holds", "thrust_smooth", "holds"))
+    fig.suptitle(f"run {row['index']} ({row['law']}, observer {row['observer']}, {row['group']}): status {row['status']}; {verdict}; z_ref {Z_REF:g} m")
     fig.savefig(path, dpi=80)
     plt.close(fig)

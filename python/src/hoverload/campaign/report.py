@@ -2,13 +2,16 @@
 
 From the stored rows only (so it can be rewritten at any time, also of a partial campaign):
 
-- hold rates per law with 95 % Wilson intervals for each verdict (altitude, mass, both), over the
-  Sobol sample (the slices are grids, not a sample of the envelope, and are shown as maps);
+- hold rates per law and observer setting with 95 % Wilson intervals for each verdict (altitude,
+  mass, thrust smooth, all), over the Sobol sample (the slices are grids, not a sample of the
+  envelope, and are shown as maps), and v3 (``observer=kalman``) beside v2 (``off``) for each verdict;
 - what failed: the runs per status, with an example message;
-- each slice as maps of each verdict, both laws side by side on one colour scale: the colour is the
-  verdict's *score*, the worst of its measured figures divided by its limit (<= 1 holds, so the
-  colour scale's middle is the verdict's boundary); a run that failed or diverged is a black cross;
-- hold rate against each factor (Sobol sample, binned), per law and verdict, with 95 % intervals;
+- each slice as maps of each verdict, every law and observer setting side by side on one colour
+  scale: the colour is the verdict's *score*, the worst of its measured figures divided by its limit
+  (<= 1 holds, so the colour scale's middle is the verdict's boundary); a run that failed or diverged
+  is a black cross;
+- hold rate against each factor (Sobol sample, binned), one figure per verdict, a line per law and
+  observer setting, with 95 % intervals;
 - the worst runs per law with the command that re-flies each (``python -m hoverload replay DIR RUN``);
 - the engine's sessions (workers, runs/s, worker memory).
 """
@@ -24,15 +27,16 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..report.plotting import fixed_margins, pyplot
-from .design import FACTOR_NAMES, FACTOR_UNITS
+from .design import FACTOR_NAMES, FACTOR_UNITS, OBSERVER_NAMES
 from .store import Store
-from .verdicts import BACK_MAX, MASS_ERROR_MAX, PEAK_PICKUP_MAX, PEAK_RELEASE_MAX
+from .verdicts import BACK_MAX, CHATTER_MAX, MASS_ERROR_MAX, PEAK_PICKUP_MAX, PEAK_RELEASE_MAX
 
-__all__ = ["write_report", "hold_rates", "wilson", "scores", "Columns"]
+__all__ = ["write_report", "hold_rates", "v3_beside_v2", "paired_losses", "wilson", "scores", "Columns"]
 
 Columns = dict[str, np.ndarray]
-VERDICTS = ("altitude", "mass", "holds")
-VERDICT_LABELS = {"altitude": "altitude holds", "mass": "mass holds", "holds": "both hold"}
+VERDICTS = ("altitude", "mass", "smooth", "holds")
+VERDICT_LABELS = {"altitude": "altitude holds", "mass": "mass holds", "smooth": "thrust smooth", "holds": "all hold"}
+OBSERVER_LABELS = {"kalman": "kalman (v3)", "off": "off (v2)"}
 SCORE_MAX = 2.0
 """Scores are shown up to this (twice the limit); beyond it, the colour saturates."""
 WORST = 5
@@ -55,6 +59,18 @@ def _columns(store: Store) -> Columns:
     return {name: np.asarray(table.column(name).to_numpy(zero_copy_only=False)) for name in table.column_names}
 
 
+def _observers(c: Columns, mask: np.ndarray | None = None) -> list[str]:
+    """The observer settings in these rows, in :data:`OBSERVER_NAMES` order."""
+    present = set(c["observer"] if mask is None else c["observer"][mask])
+    return [o for o in OBSERVER_NAMES if o in present] + sorted(present - set(OBSERVER_NAMES))
+
+
+def _cases(c: Columns, mask: np.ndarray) -> list[tuple[str, str]]:
+    """(law, observer) pairs present in these rows: lrsmc first, kalman before off."""
+    laws = [law for law in ("lrsmc", "stsmc") if (mask & (c["law"] == law)).any()]
+    return [(law, o) for law in laws for o in _observers(c, mask) if (mask & (c["law"] == law) & (c["observer"] == o)).any()]
+
+
 def scores(c: Columns) -> dict[str, np.ndarray]:
     """Per run and verdict: the worst figure over its limit (<= 1: holds; inf: failed or diverged; NaN: n/a)."""
     ok = c["status"] == "ok"
@@ -63,13 +79,15 @@ def scores(c: Columns) -> dict[str, np.ndarray]:
     altitude = np.where(ok, altitude, np.inf)
     lr = c["law"] == "lrsmc"
     mass = np.where(lr, np.where(ok, c["mass_error"] / MASS_ERROR_MAX, np.inf), np.nan)
-    both = np.where(lr, np.fmax(altitude, mass), altitude)
-    return {"altitude": altitude, "mass": mass, "holds": both}
+    chatter = np.maximum.reduce([c[f"chatter_{j}"] for j in (1, 2, 3)]) / CHATTER_MAX
+    smooth = np.where(ok, np.where(np.isnan(chatter), np.inf, chatter), np.inf)
+    both = np.fmax(np.where(lr, np.fmax(altitude, mass), altitude), smooth)
+    return {"altitude": altitude, "mass": mass, "smooth": smooth, "holds": both}
 
 
 def _verdict(c: Columns, v: str) -> np.ndarray:
     """The verdict column as float: 1 holds, 0 not, NaN not applicable."""
-    col = {"altitude": "altitude_holds", "mass": "mass_holds", "holds": "holds"}[v]
+    col = {"altitude": "altitude_holds", "mass": "mass_holds", "smooth": "thrust_smooth", "holds": "holds"}[v]
     raw = c[col]
     out = np.full(raw.shape, np.nan)
     for i, x in enumerate(raw):
@@ -79,18 +97,19 @@ def _verdict(c: Columns, v: str) -> np.ndarray:
 
 
 def hold_rates(c: Columns, mask: np.ndarray | None = None) -> list[dict[str, Any]]:
-    """Per law and verdict: n, holds, rate and 95 % interval (rows of ``mask``, default all)."""
+    """Per law, observer setting and verdict: n, holds, rate and 95 % interval (rows of ``mask``, default all)."""
     mask = np.ones(len(c["index"]), bool) if mask is None else mask
     out = []
-    for law in sorted(set(c["law"][mask]), key=lambda s: (s != "lrsmc", s)):
-        m = mask & (c["law"] == law)
+    for law, observer in _cases(c, mask):
+        m = mask & (c["law"] == law) & (c["observer"] == observer)
         for v in VERDICTS:
             x = _verdict(c, v)[m]
             x = x[~np.isnan(x)]
             n, k = int(x.size), int(x.sum())
             if n:
                 lo, hi = wilson(k, n)
-                out.append({"law": law, "verdict": v, "n": n, "holds": k, "rate": k / n, "lo": lo, "hi": hi})
+                out.append({"law": law, "observer": observer, "verdict": v, "n": n, "holds": k, "rate": k / n,
+                            "lo": lo, "hi": hi})
     return out
 
 
@@ -111,22 +130,22 @@ def _slice_figure(c: Columns, sc: dict[str, np.ndarray], name: str, x: str, y: s
 
     m = c["group"] == name
     xs, ys = np.unique(c[x][m]), np.unique(c[y][m])
-    laws = [law for law in ("lrsmc", "stsmc") if (m & (c["law"] == law)).any()]
-    width, height = 4.6 * len(laws) + 1.6, 3.4 * len(VERDICTS)
-    fig, axes = plt.subplots(len(VERDICTS), len(laws), figsize=(width, height), squeeze=False)
+    cases = _cases(c, m)
+    width, height = 4.2 * len(cases) + 1.6, 3.1 * len(VERDICTS)
+    fig, axes = plt.subplots(len(VERDICTS), len(cases), figsize=(width, height), squeeze=False)
     _fixed_layout(fig, left=0.75, right=1.45, bottom=0.5, top=0.55, wgap=0.8, hgap=0.95)
     norm = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=SCORE_MAX)
     image = None
     for i, v in enumerate(VERDICTS):
-        for j, law in enumerate(laws):
+        for j, (law, observer) in enumerate(cases):
             ax = axes[i][j]
             grid = np.full((ys.size, xs.size), np.nan)
             failed = np.zeros(grid.shape, bool)
-            for k in np.flatnonzero(m & (c["law"] == law)):
+            for k in np.flatnonzero(m & (c["law"] == law) & (c["observer"] == observer)):
                 r, q = int(np.searchsorted(ys, c[y][k])), int(np.searchsorted(xs, c[x][k]))
                 grid[r, q] = sc[v][k]
                 failed[r, q] = c["status"][k] != "ok"
-            ax.set_title(f"{law}: {VERDICT_LABELS[v]}", fontsize=10)
+            ax.set_title(f"{law}, observer {OBSERVER_LABELS.get(observer, observer)}: {VERDICT_LABELS[v]}", fontsize=9)
             if np.isnan(grid).all():
                 ax.text(0.5, 0.5, "not applicable\n(no estimator)", ha="center", va="center", transform=ax.transAxes)
                 ax.set_xticks([])
@@ -156,27 +175,35 @@ def _ticks(ax: Any, xs: np.ndarray, ys: np.ndarray) -> None:
         setter(idx, [f"{values[i]:.3g}" for i in idx], fontsize=7)
 
 
-def _factor_figure(c: Columns, path: Path, bins: int = 8) -> None:
-    plt = pyplot()
+FACTOR_LINES = {("lrsmc", "kalman"): ("C0", "-", 1.8), ("lrsmc", "off"): ("C0", "--", 1.2),
+                ("stsmc", "kalman"): ("C3", "-", 1.8), ("stsmc", "off"): ("C3", "--", 1.2)}
+"""Colour, style and width of each (law, observer) line of the hold-rate-against-factor figures."""
+
+
+def _factor_figure(c: Columns, verdict: str, path: Path, bins: int = 8) -> bool:
+    """Hold rate of one verdict against each factor, a line per law and observer; False if not applicable."""
     m = c["group"] == "sobol"
+    held_all = _verdict(c, verdict)
+    cases = [(law, o) for law, o in _cases(c, m) if (~np.isnan(held_all[m & (c["law"] == law) & (c["observer"] == o)])).any()]
+    if not cases:
+        return False
+    plt = pyplot()
     fig, axes = plt.subplots(3, 3, figsize=(13, 10))
     _fixed_layout(fig, left=0.65, right=0.15, bottom=0.55, top=0.5, wgap=0.7, hgap=0.75)
-    lines = [("lrsmc", "altitude", "C0", "-", 1.5), ("lrsmc", "mass", "C1", "-", 3.0), ("lrsmc", "holds", "C2", "--", 1.2),
-             ("stsmc", "altitude", "C3", "-", 1.5)]
     for ax, f in zip(axes.flat, FACTOR_NAMES):
         values = c[f][m]
         uniq = np.unique(values)
         if uniq.size <= 6:
-            edges = None
             centers = uniq
             which = np.searchsorted(uniq, values)
         else:
             edges = np.linspace(values.min(), values.max(), bins + 1)
             centers = 0.5 * (edges[:-1] + edges[1:])
             which = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, bins - 1)
-        for law, v, colour, style, width in lines:
-            lm = c["law"][m] == law
-            held = _verdict(c, v)[m]
+        held = held_all[m]
+        for law, observer in cases:
+            colour, style, width = FACTOR_LINES.get((law, observer), ("C7", ":", 1.0))
+            lm = (c["law"][m] == law) & (c["observer"][m] == observer)
             rate, lo, hi = [], [], []
             for b in range(centers.size):
                 x = held[lm & (which == b)]
@@ -186,10 +213,9 @@ def _factor_figure(c: Columns, path: Path, bins: int = 8) -> None:
                 rate.append(k / n if n else np.nan)
                 lo.append(a)
                 hi.append(z)
-            if np.isnan(rate).all():
-                continue
-            ax.plot(centers, rate, style, color=colour, lw=width, marker="o", ms=3, label=f"{law}: {VERDICT_LABELS[v]}")
-            ax.fill_between(centers, lo, hi, color=colour, alpha=0.12)
+            ax.plot(centers, rate, style, color=colour, lw=width, marker="o", ms=3,
+                    label=f"{law}, observer {OBSERVER_LABELS.get(observer, observer)}")
+            ax.fill_between(centers, lo, hi, color=colour, alpha=0.08 if observer == "off" else 0.14)
         ax.set_ylim(-0.03, 1.03)
         ax.set_xlabel(f"{f} [{FACTOR_UNITS[f]}]", fontsize=9)
         ax.set_ylabel("hold rate", fontsize=9)
@@ -197,9 +223,11 @@ def _factor_figure(c: Columns, path: Path, bins: int = 8) -> None:
         if f == "step":
             ax.set_xscale("log")
     axes.flat[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("hold rate against each factor (Sobol sample; bands: 95 % Wilson intervals)", y=0.99)
+    fig.suptitle(f"{VERDICT_LABELS[verdict]}: hold rate against each factor (Sobol sample; bands: 95 % Wilson "
+                 "intervals)", y=0.99)
     fig.savefig(path, dpi=80)
     plt.close(fig)
+    return True
 
 
 # ------------------------------------------------------------------------------ document
@@ -216,9 +244,89 @@ def _f(x: float, digits: int = 3) -> str:
 
 
 def _rates_table(rates: Sequence[dict[str, Any]]) -> tuple[str, list[str], list[list[str]]]:
-    rows = [[r["law"], VERDICT_LABELS[r["verdict"]], f"{r['holds']}/{r['n']}", _pct(r["rate"]),
-             f"{_pct(r['lo'])} - {_pct(r['hi'])}"] for r in rates]
-    return ("table", ["law", "verdict", "held", "hold rate", "95 % interval (Wilson)"], rows)
+    rows = [[r["law"], OBSERVER_LABELS.get(r["observer"], r["observer"]), VERDICT_LABELS[r["verdict"]],
+             f"{r['holds']}/{r['n']}", _pct(r["rate"]), f"{_pct(r['lo'])} - {_pct(r['hi'])}"] for r in rates]
+    return ("table", ["law", "observer", "verdict", "held", "hold rate", "95 % interval (Wilson)"], rows)
+
+
+def _rate_cell(r: dict[str, Any] | None) -> str:
+    return "-" if r is None else f"{_pct(r['rate'])} ({_pct(r['lo'])} - {_pct(r['hi'])}; {r['holds']}/{r['n']})"
+
+
+def v3_beside_v2(rates: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per law and verdict: the kalman (v3) and off (v2) rates and their difference (None where one is missing)."""
+    by = {(r["law"], r["observer"], r["verdict"]): r for r in rates}
+    out = []
+    for law in dict.fromkeys(r["law"] for r in rates):
+        for v in VERDICTS:
+            on, off = by.get((law, "kalman", v)), by.get((law, "off", v))
+            if on is None and off is None:
+                continue
+            diff = on["rate"] - off["rate"] if on is not None and off is not None else None
+            out.append({"law": law, "verdict": v, "kalman": on, "off": off, "difference": diff})
+    return out
+
+
+def _bins(values: np.ndarray, bins: int = 8) -> tuple[np.ndarray, list[str]]:
+    """Each value's bin (the factor figure's bins: every value of a discrete factor, else ``bins`` equal
+    intervals) and the bins' labels."""
+    uniq = np.unique(values)
+    if uniq.size <= 6:
+        return np.searchsorted(uniq, values), [f"{u:.3g}" for u in uniq]
+    edges = np.linspace(values.min(), values.max(), bins + 1)
+    which = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, bins - 1)
+    return which, [f"{edges[b]:.3g}-{edges[b + 1]:.3g}" for b in range(bins)]
+
+
+def paired_losses(c: Columns, mask: np.ndarray, most: int = 3) -> list[dict[str, Any]]:
+    """Per law and verdict, over the points of ``mask`` flown with both observer settings: how many v3
+    (``kalman``) fails where v2 (``off``) holds (``lost``) and the reverse (``gained``), and the factor bins
+    where v3 loses most on balance (``where``: up to ``most`` of ``(factor, bin, lost - gained, points)``)."""
+    out = []
+    for law in [law for law in ("lrsmc", "stsmc") if (mask & (c["law"] == law)).any()]:
+        on_rows = np.flatnonzero(mask & (c["law"] == law) & (c["observer"] == "kalman"))
+        off_rows = np.flatnonzero(mask & (c["law"] == law) & (c["observer"] == "off"))
+        off_by_point = {int(c["point"][k]): k for k in off_rows}
+        pairs = [(k, off_by_point[int(c["point"][k])]) for k in on_rows if int(c["point"][k]) in off_by_point]
+        if not pairs:
+            continue
+        on_k, off_k = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+        for v in VERDICTS:
+            held = _verdict(c, v)
+            a, b = held[on_k], held[off_k]
+            ok = ~np.isnan(a) & ~np.isnan(b)
+            if not ok.any():
+                continue
+            lost, gained = ok & (a == 0) & (b == 1), ok & (a == 1) & (b == 0)
+            where = []
+            for f in FACTOR_NAMES:
+                which, labels = _bins(c[f][on_k])
+                for j, label in enumerate(labels):
+                    inb = ok & (which == j)
+                    net = int(lost[inb].sum()) - int(gained[inb].sum())
+                    if net > 0:
+                        where.append((f, label, net, int(inb.sum())))
+            where.sort(key=lambda w: (-w[2] / max(w[3], 1), -w[2]))
+            out.append({"law": law, "verdict": v, "points": int(ok.sum()), "lost": int(lost.sum()),
+                        "gained": int(gained.sum()), "where": where[:most]})
+    return out
+
+
+def _losses_table(losses: Sequence[dict[str, Any]]) -> tuple[str, list[str], list[list[str]]]:
+    rows = []
+    for d in losses:
+        where = "; ".join(f"{f} {label}: -{net} of {n}" for f, label, net, n in d["where"]) or "nowhere"
+        rows.append([d["law"], VERDICT_LABELS[d["verdict"]], str(d["points"]), str(d["lost"]), str(d["gained"]),
+                     f"{d['gained'] - d['lost']:+d}", where])
+    return ("table", ["law", "verdict", "points", "v3 fails, v2 holds", "v3 holds, v2 fails", "v3 - v2 (runs)",
+                      "where v3 loses most on balance (factor bin: net runs lost of the points in it)"], rows)
+
+
+def _v3_v2_table(rates: Sequence[dict[str, Any]]) -> tuple[str, list[str], list[list[str]]]:
+    rows = [[d["law"], VERDICT_LABELS[d["verdict"]], _rate_cell(d["kalman"]), _rate_cell(d["off"]),
+             "-" if d["difference"] is None else f"{100 * d['difference']:+.1f} points"] for d in v3_beside_v2(rates)]
+    return ("table", ["law", "verdict", "v3: observer kalman (95 % interval; held/n)", "v2: observer off",
+                      "v3 - v2"], rows)
 
 
 def _worst(c: Columns, sc: dict[str, np.ndarray], out: Path) -> list[Any]:
@@ -231,13 +339,15 @@ def _worst(c: Columns, sc: dict[str, np.ndarray], out: Path) -> list[Any]:
         rows = []
         for k in order:
             factors = ", ".join(f"{f}={c[f][k]:.3g}" for f in FACTOR_NAMES)
-            rows.append([str(c["index"][k]), c["group"][k], factors, c["status"][k], _f(c["peak_e_pickup"][k]),
-                         _f(c["peak_e_release"][k]), _f(c["back_pickup"][k]), _f(c["back_release"][k]),
-                         _pct(c["mass_error"][k]), _f(sc["holds"][k]),
+            chatter = max(c[f"chatter_{j}"][k] for j in (1, 2, 3))
+            rows.append([str(c["index"][k]), c["group"][k], c["observer"][k], factors, c["status"][k],
+                         _f(c["peak_e_pickup"][k]), _f(c["peak_e_release"][k]), _f(c["back_pickup"][k]),
+                         _f(c["back_release"][k]), _pct(c["mass_error"][k]), _pct(chatter), _f(sc["holds"][k]),
                          f"`python -m hoverload replay {out} {c['index'][k]}`"])
         blocks.append(("p", f"**{law}**, by score (worst first):"))
-        blocks.append(("table", ["run", "group", "factors", "status", "peak e pick-up [m]", "peak e release [m]",
-                                 "back pick-up [s]", "back release [s]", "mass error", "score", "re-fly"], rows))
+        blocks.append(("table", ["run", "group", "observer", "factors", "status", "peak e pick-up [m]",
+                                 "peak e release [m]", "back pick-up [s]", "back release [s]", "mass error",
+                                 "chatter (worst segment)", "score", "re-fly"], rows))
     return blocks
 
 
@@ -282,7 +392,13 @@ def write_report(out: Path) -> Path:
               f"{PEAK_RELEASE_MAX} m after the release, back within 0.1 m within {BACK_MAX:g} s of each event (claim 8). "
               f"**mass holds** (lrsmc only): mass error <= {MASS_ERROR_MAX:.0%} over the last 2 s of every segment "
               "(claim 5; m_hat is a thrust-bias estimate, SPEC 2.d, so a large disturbance corrupts it while the "
-              "altitude is perfect). **both hold**: both verdicts (stsmc: the altitude verdict)."),
+              "altitude is perfect). "
+              f"**thrust smooth** (v3, both laws): the chatter (SPEC 5: rms of the thrust about its centred 0.1 s "
+              f"moving mean over the last 5 s of the segment, over the segment's mean thrust) <= {CHATTER_MAX:.0%} in "
+              "every segment (claim 4 on a real vehicle: a command a motor and its ESC can follow). **all hold**: "
+              "every verdict of the run (stsmc: altitude and thrust smooth). Every point is flown by both laws and, "
+              "where the campaign has them, both observer settings (SPEC 2.i: `kalman`, v3's default, its filter "
+              "tuned for noise = 1 whatever the run's noise; `off`, v2's law on the raw measurements)."),
     ]
     if n == 0:
         blocks.append(("p", "No runs stored yet."))
@@ -292,17 +408,27 @@ def write_report(out: Path) -> Path:
         blocks.append(("h", 2, "Hold rates"))
         if sobol.any():
             blocks.append(("p", f"Over the Sobol sample of the envelope ({int(sobol.sum())} runs):"))
-            blocks.append(_rates_table(hold_rates(c, sobol)))
+            rates = hold_rates(c, sobol)
+            blocks.append(_rates_table(rates))
+            if len(_observers(c, sobol)) > 1:
+                blocks.append(("p", "v3 beside v2, each verdict (Sobol sample; the same points and noise):"))
+                blocks.append(_v3_v2_table(rates))
+                blocks.append(("p", "Point by point (each point flown by both settings with the same noise): where the "
+                                    "default observer loses a verdict that `off` holds, and the reverse:"))
+                blocks.append(_losses_table(paired_losses(c, sobol)))
         for name in [g for g in dict.fromkeys(c["group"]) if g != "sobol"]:
             blocks.append(("p", f"Slice {name} ({int((c['group'] == name).sum())} runs, a grid, not a sample):"))
             blocks.append(_rates_table(hold_rates(c, c["group"] == name)))
+            if len(_observers(c, c["group"] == name)) > 1:
+                blocks.append(_losses_table(paired_losses(c, c["group"] == name)))
         statuses = {s: int((c["status"] == s).sum()) for s in dict.fromkeys(c["status"])}
         rows = []
         for s, k in statuses.items():
             example = next((c["message"][i] for i in np.flatnonzero(c["status"] == s)), "")
             rows.append([s, str(k), ", ".join(f"{law} {int(((c['status'] == s) & (c['law'] == law)).sum())}" for law in ("lrsmc", "stsmc")),
+                         ", ".join(f"{o} {int(((c['status'] == s) & (c['observer'] == o)).sum())}" for o in _observers(c)),
                          example[:300]])
-        blocks += [("h", 2, "Run status"), ("table", ["status", "runs", "per law", "example message"], rows)]
+        blocks += [("h", 2, "Run status"), ("table", ["status", "runs", "per law", "per observer", "example message"], rows)]
         blocks.append(("h", 2, "Slices"))
         for name in [g for g in dict.fromkeys(c["group"]) if g != "sobol"]:
             sl = next((s for s in manifest.get("definition", {}).get("slices", []) if s["name"] == name), None)
@@ -310,11 +436,15 @@ def write_report(out: Path) -> Path:
                 continue
             path = figures / f"slice_{name}.png"
             _slice_figure(c, sc, name, sl["x"], sl["y"], path)
-            blocks.append(("img", f"figures/{path.name}", f"slice {name}: {sl['x']} x {sl['y']}, each verdict's score, both laws"))
+            blocks.append(("img", f"figures/{path.name}", f"slice {name}: {sl['x']} x {sl['y']}, each verdict's score, "
+                                                          "every law and observer setting"))
         if sobol.any():
             blocks.append(("h", 2, "Hold rate against each factor"))
-            _factor_figure(c, figures / "factors.png")
-            blocks.append(("img", "figures/factors.png", "hold rate against each factor, per law and verdict"))
+            for v in VERDICTS:
+                name = f"factors_{v}.png"
+                if _factor_figure(c, v, figures / name):
+                    blocks.append(("img", f"figures/{name}", f"{VERDICT_LABELS[v]}: hold rate against each factor, "
+                                                             "per law and observer setting"))
         blocks.append(("h", 2, "Worst runs"))
         blocks.append(("p", "`replay` re-flies a run alone (same seed, fresh FMU instances), writes its record, "
                             "metadata and figure to DIR/replay/ and checks its row against the stored one bit for bit."))

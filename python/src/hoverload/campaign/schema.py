@@ -7,6 +7,7 @@ A campaign file (``builtin/envelope.toml`` is the commented example)::
     seed = 1                     # required, integer >= 0
     points = 64                  # Sobol points, each flown by every law (integer >= 0)
     laws = ["lrsmc", "stsmc"]    # optional (default both)
+    observers = ["kalman", "off"]  # optional (default ["kalman"], SPEC v3's default): the controller's observer
     [factors]                    # every factor of SPEC 7; [lo, hi], a number (fixed) or {values = [...]}
     [base]                       # the slices' base point: every factor (payload / d_amplitude may be absolute)
     [[slices]]                   # optional: name, x, y (two different factors), n (points per continuous axis)
@@ -28,7 +29,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
-from .design import FACTOR_NAMES, FACTOR_UNITS, LAW_NAMES, Campaign, Factor, Slice
+from .design import FACTOR_NAMES, FACTOR_UNITS, LAW_NAMES, OBSERVER_NAMES, Campaign, Factor, Slice
 from .mission import DURATION, MISSION_CONTROLLER_NAMES, MISSION_PLANT_NAMES, PICKUP, RELEASE, mission_parameters
 
 __all__ = ["BUILTIN", "CampaignError", "load", "parse", "check_against_fmus", "builtin_names"]
@@ -36,7 +37,7 @@ __all__ = ["BUILTIN", "CampaignError", "load", "parse", "check_against_fmus", "b
 BUILTIN_DIR = Path(__file__).resolve().parent / "builtin"
 """Where the built-in campaigns live (one TOML file each)."""
 
-TOP_KEYS = ("name", "description", "seed", "points", "laws", "factors", "base", "slices", "controller", "plant")
+TOP_KEYS = ("name", "description", "seed", "points", "laws", "observers", "factors", "base", "slices", "controller", "plant")
 SLICE_KEYS = ("name", "x", "y", "n")
 BASE_ALIASES = {"payload": "payload_ratio", "d_amplitude": "d_amplitude_ratio"}
 """Absolute base values accepted instead of the ratio factors (kg, N)."""
@@ -188,7 +189,7 @@ class _Parser:
         if not isinstance(table, dict):
             raise self.fail(key, "not a table", "a table of FMU parameter names and values")
         for name, value in table.items():
-            if name in reserved or name == "law":
+            if name in reserved or name in ("law", "observer"):
                 raise self.fail(f"{key}.{name}", "set by the mission or the design", "any other parameter of the FMU")
             if not isinstance(value, (int, float, bool, str)):
                 raise self.fail(f"{key}.{name}", f"{value!r}", "a number, a Boolean or an enumeration item name")
@@ -206,6 +207,11 @@ class _Parser:
         laws = data.get("laws", list(LAW_NAMES))
         if not isinstance(laws, list) or not laws or any(law not in LAW_NAMES for law in laws) or len(set(laws)) != len(laws):
             raise self.fail("laws", f"{laws!r}", "a non-empty list of distinct laws from " + ", ".join(LAW_NAMES))
+        observers = data.get("observers", ["kalman"])
+        if (not isinstance(observers, list) or not observers or any(o not in OBSERVER_NAMES for o in observers)
+                or len(set(observers)) != len(observers)):
+            raise self.fail("observers", f"{observers!r}",
+                            "a non-empty list of distinct observer settings from " + ", ".join(OBSERVER_NAMES))
         table = data.get("factors")
         if not isinstance(table, dict):
             raise self.fail("factors", "missing or not a table", "a table with every factor")
@@ -221,7 +227,7 @@ class _Parser:
         controller = self.fixed(data.get("controller", {}), "controller", MISSION_CONTROLLER_NAMES)
         plant = self.fixed(data.get("plant", {}), "plant", MISSION_PLANT_NAMES)
         return Campaign(name=name, seed=seed, points=points, laws=tuple(laws), factors=factors, base=base,
-                        slices=slices, controller=controller, plant=plant, source=source)
+                        slices=slices, observers=tuple(observers), controller=controller, plant=plant, source=source)
 
 
 def _bounds(variable: Any) -> tuple[float, float]:
@@ -236,6 +242,10 @@ def check_against_fmus(campaign: Campaign, controller_md: Any, plant_md: Any) ->
     where = campaign.source or campaign.name
     tables = {"controller": {v.name: v for v in controller_md.modelVariables},
               "plant": {v.name: v for v in plant_md.modelVariables}}
+    observer = tables["controller"].get("observer")
+    if observer is None or observer.causality != "parameter":
+        raise CampaignError(f"{where}: observers: the controller FMU has no parameter observer; allowed: SPEC v3's "
+                            "AltitudeController (every run sets its observer)")
     for who, extra in (("controller", campaign.controller), ("plant", campaign.plant)):
         for name in extra:
             var = tables[who].get(name)

@@ -27,8 +27,8 @@ from .verdicts import SCHEMA
 
 __all__ = ["Store", "FORMAT", "differences"]
 
-FORMAT = 1
-"""Version of the layout and row schema."""
+FORMAT = 2
+"""Version of the layout and row schema (2: SPEC v3, the observer column, chatter_1..3 and thrust_smooth)."""
 
 
 class Store:

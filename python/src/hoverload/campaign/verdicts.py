@@ -9,12 +9,17 @@ Metrics (SPEC 5 definitions, on the true altitude error e = z - z_ref of the pla
 - ``mass_error`` (lrsmc only, NaN for stsmc): the worst over the three segments (0-15, 15-30,
   30-45 s) of |mean(m_hat) - m| / m over the segment's last 2 s;
 - ``saturated_fraction``: fraction of the samples whose thrust command was at a limit;
-- ``thrust_std_1..3``: std of the thrust command over each segment's last 5 s [N].
+- ``thrust_std_1..3``: std of the thrust command over each segment's last 5 s [N];
+- ``chatter_1..3`` (v3): SPEC 5's chatter of each segment (:func:`hoverload.report.metrics.chatter`:
+  the rms of the thrust about its centred 0.1 s moving mean over the segment's last 5 s, windows
+  inside the segment, divided by the segment's mean thrust).
 
 Verdicts: **altitude holds** when the run completed (status ``ok``), peak |e| <= 0.3 m after the
 pick-up and <= 0.5 m after the release, and it is back within 0.1 m within 5 s of each event;
-**mass holds** (lrsmc only; null for stsmc) when it completed and the mass error is <= 10 %; a run
-**holds** when both do (stsmc: the altitude verdict).  A failed or diverged run holds nothing.
+**mass holds** (lrsmc only; null for stsmc) when it completed and the mass error is <= 10 %;
+**thrust smooth** (v3, both laws) when it completed and the chatter is <= 5 % in every segment; a run
+**holds** when all its verdicts do (stsmc: altitude and thrust smooth).  A failed or diverged run
+holds nothing.
 """
 
 from __future__ import annotations
@@ -25,10 +30,11 @@ from typing import Any, Mapping
 import numpy as np
 import pyarrow as pa
 
+from ..report.metrics import chatter
 from .design import FACTOR_NAMES, RunSpec
 
 __all__ = [
-    "PEAK_PICKUP_MAX", "PEAK_RELEASE_MAX", "BACK_BAND", "BACK_MAX", "MASS_ERROR_MAX",
+    "PEAK_PICKUP_MAX", "PEAK_RELEASE_MAX", "BACK_BAND", "BACK_MAX", "MASS_ERROR_MAX", "CHATTER_MAX",
     "SEGMENTS", "SCHEMA", "metrics", "verdicts", "run_row", "failed_row", "rows_table",
 ]
 
@@ -42,6 +48,8 @@ BACK_MAX = 5.0
 """Longest time to be back within the band after each event [s] (claim 8)."""
 MASS_ERROR_MAX = 0.10
 """Largest relative mass error for the mass verdict (claim 5)."""
+CHATTER_MAX = 0.05
+"""Largest chatter of any segment for the thrust-smooth verdict (SPEC 7, v3; claim 4 on a real vehicle)."""
 SEGMENTS = ((0.0, 15.0), (15.0, 30.0), (30.0, 45.0))
 """The mission's segments [s]: climb and hover, with the payload, after its release."""
 MASS_WINDOW, STD_WINDOW = 2.0, 5.0
@@ -51,6 +59,7 @@ _TOL = 1e-9
 
 SCHEMA = pa.schema([
     ("index", pa.int64()), ("point", pa.int64()), ("group", pa.string()), ("law", pa.string()),
+    ("observer", pa.string()),
     *[(f, pa.float64()) for f in FACTOR_NAMES],
     ("payload", pa.float64()), ("d_amplitude", pa.float64()), ("thrust_limit", pa.float64()), ("seed", pa.int64()),
     ("status", pa.string()), ("message", pa.string()), ("fail_time", pa.float64()), ("steps", pa.int64()),
@@ -58,12 +67,13 @@ SCHEMA = pa.schema([
     ("back_pickup", pa.float64()), ("back_release", pa.float64()),
     ("mass_error", pa.float64()), ("saturated_fraction", pa.float64()),
     ("thrust_std_1", pa.float64()), ("thrust_std_2", pa.float64()), ("thrust_std_3", pa.float64()),
-    ("altitude_holds", pa.bool_()), ("mass_holds", pa.bool_()), ("holds", pa.bool_()),
+    ("chatter_1", pa.float64()), ("chatter_2", pa.float64()), ("chatter_3", pa.float64()),
+    ("altitude_holds", pa.bool_()), ("mass_holds", pa.bool_()), ("thrust_smooth", pa.bool_()), ("holds", pa.bool_()),
 ])
 """One row per run (the Parquet dataset's schema)."""
 
 METRIC_NAMES = ("peak_e_pickup", "peak_e_release", "back_pickup", "back_release", "mass_error", "saturated_fraction",
-                "thrust_std_1", "thrust_std_2", "thrust_std_3")
+                "thrust_std_1", "thrust_std_2", "thrust_std_3", "chatter_1", "chatter_2", "chatter_3")
 
 
 def _in(t: np.ndarray, a: float, b: float) -> np.ndarray:
@@ -95,6 +105,7 @@ def metrics(record: np.ndarray, law: str) -> dict[str, float]:
     errors = []
     for j, (a, b) in enumerate(SEGMENTS, 1):
         out[f"thrust_std_{j}"] = float(np.std(record["thrust"][_in(t, b - STD_WINDOW, b)]))
+        out[f"chatter_{j}"] = chatter(t, record["thrust"], a, b).relative
         w = _in(t, b - MASS_WINDOW, b)
         m = record["mass"][w]
         errors.append(float(np.max(np.abs(np.mean(record["m_hat"][w]) - m) / m)))
@@ -103,17 +114,21 @@ def metrics(record: np.ndarray, law: str) -> dict[str, float]:
 
 
 def verdicts(row: Mapping[str, Any]) -> dict[str, bool | None]:
-    """``altitude_holds``, ``mass_holds`` (None for stsmc) and ``holds`` of a row with status and metrics."""
+    """``altitude_holds``, ``mass_holds`` (None for stsmc), ``thrust_smooth`` and ``holds`` of a row with
+    status and metrics (a NaN chatter, no sample whose window fits, is not smooth)."""
     ok = row["status"] == "ok"
     altitude = bool(ok and row["peak_e_pickup"] <= PEAK_PICKUP_MAX and row["peak_e_release"] <= PEAK_RELEASE_MAX
                     and row["back_pickup"] <= BACK_MAX and row["back_release"] <= BACK_MAX)
     mass = None if row["law"] != "lrsmc" else bool(ok and row["mass_error"] <= MASS_ERROR_MAX)
-    return {"altitude_holds": altitude, "mass_holds": mass, "holds": altitude and mass is not False}
+    smooth = bool(ok and all(row[f"chatter_{j}"] <= CHATTER_MAX for j in range(1, len(SEGMENTS) + 1)))
+    return {"altitude_holds": altitude, "mass_holds": mass, "thrust_smooth": smooth,
+            "holds": altitude and mass is not False and smooth}
 
 
 def _base(spec: RunSpec) -> dict[str, Any]:
     v = spec.values
-    row: dict[str, Any] = {"index": spec.index, "point": spec.point, "group": spec.group, "law": spec.law}
+    row: dict[str, Any] = {"index": spec.index, "point": spec.point, "group": spec.group, "law": spec.law,
+                           "observer": spec.observer}
     row.update({f: float(v[f]) for f in FACTOR_NAMES})
     row["payload"] = v["payload_ratio"] * v["m0"]
     row["d_amplitude"] = v["d_amplitude_ratio"] * v["m0"] * 9.8

@@ -26,6 +26,12 @@ Why 2: the paper's figures are read off its plots and rounded ("about 3 s"), and
 its measures (which band is "converged", whether "amplitude" is peak or peak-to-peak); the band
 choice or a peak/peak-to-peak reading alone changes a figure by a factor up to 2.
 
+Claim 4 is judged twice (SPEC 6, v3): **4** on S2's noise-free thrust ripple (SPEC 5's p-p over the
+last 10 s of each post-event window), and **4n** on E2's thrust under RTK noise by SPEC 5's chatter
+(the rms about the centred 0.1 s moving mean over the last 5 s of the segment, divided by its mean
+thrust): the same paper figures (0.5 % proposed, 4 % ST-SMC), subject and baseline, the same factor,
+the direction "LR-SMC's chatter below ST-SMC's", both with SPEC v3's defaults (observer on).
+
 The verdicts use the 1 ms runs (SPEC section 4: 1 ms unless stated); the same figures from the
 10 ms runs are shown beside them for information.
 """
@@ -37,7 +43,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 from . import metrics as M
-from ..scenarios import E1, S1A, S2, S3
+from ..scenarios import E1, E2, S1A, S2, S3
 
 if TYPE_CHECKING:
     from ..master import Run
@@ -123,7 +129,8 @@ def verdict(figures: Sequence[Figure], direction: bool | None, factor: float = F
 
 @dataclass
 class ClaimResult:
-    number: int
+    number: int | str
+    """SPEC 6's number (``"4n"``: claim 4 under noise)."""
     claim: str
     """The claim as SPEC section 6 states it."""
     source: str
@@ -257,6 +264,23 @@ def _claim4(ms: Evidence, step: float) -> tuple[list[Figure], bool, list[str]] |
     return figs, a < b, ["last 10 s of each post-event segment of S2, the worse of the two"]
 
 
+def _claim4n(ms: Evidence, step: float) -> tuple[list[Figure], bool, list[str]] | None:
+    got = _need(ms, step, (E2.id, "lrsmc"), (E2.id, "stsmc"))
+    if got is None:
+        return None
+    worst = [M.worst_chatter(m.chatter) for m in got]
+    if any(w is None for w in worst):
+        return None
+    a, b = (w.chatter.relative for w in worst if w is not None)
+    figs = [
+        Figure("LR-SMC chatter", a, 0.005, "%", "subject"),
+        Figure("ST-SMC chatter", b, 0.04, "%", "baseline"),
+    ]
+    segment = next(w for w in worst if w is not None)
+    notes = [f"SPEC 5 chatter over the last 5 s of {segment.start:g}-{segment.end:g} s of E2, RTK noise at every sample"]
+    return figs, math.isfinite(a) and math.isfinite(b) and a < b, notes
+
+
 def _claim5(ms: Evidence, step: float) -> tuple[list[Figure], bool, list[str]] | None:
     got = _post_event(ms, step)
     if got is None:
@@ -316,7 +340,7 @@ def _claim8(ms: Evidence, step: float) -> tuple[list[Figure], bool, list[str]] |
     return figs, worst is not None, []
 
 
-CLAIMS: tuple[tuple[int, str, str, str, Measure], ...] = (
+CLAIMS: tuple[tuple[int | str, str, str, str, Measure], ...] = (
     (1, "tracking: proposed converges in about 3 s, ST-SMC in about 12 s", "S1a",
      "LR-SMC settles (2 % band) before ST-SMC", _claim1),
     (2, "variable load: proposed re-converges in about 4 s, ST-SMC about 12 s", "S2",
@@ -325,6 +349,8 @@ CLAIMS: tuple[tuple[int, str, str, str, Measure], ...] = (
      "LR-SMC peak |e| below ST-SMC's after every event (figure: ratio of the run's peaks)", _claim3),
     (4, "control ripple about 0.5 % (proposed) vs 4 % (ST-SMC)", "S2",
      "LR-SMC ripple below ST-SMC's", _claim4),
+    ("4n", "control ripple about 0.5 % (proposed) vs 4 % (ST-SMC), under E2's sensor noise", "E2",
+     "LR-SMC chatter (SPEC 5) below ST-SMC's", _claim4n),
     (5, "m_hat tracks the true mass within about 2 s, without chattering", "S2",
      "m_hat converges (5 % of |dm|) after every event and its p-p over the last 10 s stays in that band",
      _claim5),

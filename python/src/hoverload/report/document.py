@@ -38,6 +38,7 @@ from . import claims as C
 from . import estimator as ER
 from . import metrics as M
 from . import me as RM
+from . import observer as OB
 from ..master import Run
 from .pool import TaskError
 from .tasks import ReportOptions, RunSpec, execute, figure_plan, plan
@@ -140,11 +141,12 @@ def _scenario_blocks(sc: Scenario, runs: Sequence[Run], ms: dict[int, M.RunMetri
             blocks.append(("table", ["law", "step", "window", "rms e", "max |e|"], rows))
     rows = []
     for r in runs:
-        for w in ms[id(r)].ripple:
+        for w, c in zip(ms[id(r)].ripple, ms[id(r)].chatter):
             rows.append([_law_cell(r), r.step_label, f"{w.start:g}-{w.end:g} s", _f(w.ripple.mean, "N", 4),
-                         _pct(w.ripple.peak_to_peak), _pct(w.ripple.std)])
-    blocks.append(("p", "Thrust ripple over the last 10 s of each window:"))
-    blocks.append(("table", ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean"], rows))
+                         _pct(w.ripple.peak_to_peak), _pct(w.ripple.std), _pct(c.chatter.relative)])
+    blocks.append(("p", "Thrust ripple over the last 10 s of each window, and its chatter (SPEC 5: rms about the "
+                        "centred 0.1 s moving mean over the last 5 s, divided by the window's mean thrust):"))
+    blocks.append(("table", ["law", "step", "window", "mean thrust", "p-p / mean", "std / mean", "chatter"], rows))
     rows = []
     for r in runs:
         est = ms[id(r)].estimator
@@ -176,8 +178,10 @@ def _claims_blocks(claims: Sequence[C.ClaimResult]) -> list[Block]:
         f"proposed controller is favourable; **reproduced**: everything within the factor; **not evaluated**: "
         f"the runs it needs were not flown whole. Claim 7 has no figure in the paper: \"much less\" is read as "
         f"\"by at least the factor\". Claim 8 reads \"back at the setpoint\" as |e| within "
-        f"{C.CLAIM8_BAND_FRACTION * 100:g} % of the 5 m climb, as SPEC 5 does for settling. The 10 ms column is "
-        f"for information."
+        f"{C.CLAIM8_BAND_FRACTION * 100:g} % of the 5 m climb, as SPEC 5 does for settling. Claim 4n is claim 4 "
+        f"judged on E2's thrust under RTK noise by SPEC 5's chatter (rms about the centred 0.1 s moving mean over "
+        f"the last 5 s of the segment, over its mean thrust), the paper's figures and the same rule. The 10 ms "
+        f"column is for information."
     )
     return [
         ("h", 2, "The paper's claims (SPEC section 6)"),
@@ -299,6 +303,8 @@ def _document(report_runs: Sequence[Run], ms: dict[int, M.RunMetrics], claims: S
         "(`anti_windup=off`) integrate through the limit.",
         "The mass law uses v2's regressor g + az_ref (`regressor=desired`, SPEC 2.h) in every run but the "
         "companions named v1 or command, which use eq. 26's u_hat_1z.",
+        "Both laws run on the Kalman filter's estimates z_hat, vz_hat (SPEC v3's `observer=kalman`, 2.i) in every "
+        "run but the companions named observer_off, which feed the raw measurements to the law (v2).",
     ] + _observations(report_runs, ms)
     blocks.append(("h", 2, "Notes"))
     blocks += [("li", n) for n in notes]
@@ -406,9 +412,11 @@ def make_report(options: ReportOptions) -> Report:
     me_runs = [f.run for f in flown if f.run.plant_interface == "me"]
     ms = {id(f.run): f.metrics for f in flown}
     plant_description = next((r.plant_description for r in runs if r.plant_description), "")
-    figures = {(f.scenario.id, f"{f.step * 1e3:g} ms"): f.path for f in figure_specs if f.labels is None}
-    drift_figures = {f.step: f.path for f in figure_specs if f.labels is not None}
-    estimator_blocks = ER.v1_blocks(runs, ms, figures) + ER.drift_blocks(runs, ms, drift_figures)
+    figures = {(f.scenario.id, f"{f.step * 1e3:g} ms"): f.path for f in figure_specs if f.kind == "scenario"}
+    drift_figures = {f.step: f.path for f in figure_specs if f.kind == "drift"}
+    thrust_figures = {(f.scenario.id, f.step): f.path for f in figure_specs if f.kind == "thrust"}
+    estimator_blocks = (ER.v1_blocks(runs, ms, figures) + ER.drift_blocks(runs, ms, drift_figures)
+                        + OB.observer_blocks(runs, ms, thrust_figures))
     claims = C.evaluate_claims(runs, ms)
     pairs = [(next(r for r in runs if (r.scenario.id, r.law, r.step, r.companion) == (m.scenario.id, m.law, m.step, None)), m)
              for m in me_runs]
@@ -421,5 +429,7 @@ def make_report(options: ReportOptions) -> Report:
     html_path = out / "report.html"
     md_path.write_text(render_markdown(blocks), encoding="utf-8")
     html_path.write_text(render_html(blocks, out), encoding="utf-8")
-    return Report(options, runs, ms, claims, list(figures.values()) + list(drift_figures.values()) + me_figures, md_path,
+    return Report(options, runs, ms, claims,
+                  list(figures.values()) + list(drift_figures.values()) + me_figures
+                  + list(thrust_figures.values()), md_path,
                   html_path, _time.perf_counter() - t_start, plant_description)

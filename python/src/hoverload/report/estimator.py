@@ -23,7 +23,7 @@ import numpy as np
 from . import metrics as M
 from ..master import Run
 
-__all__ = ["V1_NAME", "SPEC_E2", "DRIFT_LINES", "v1_blocks", "drift_pairs", "drift_blocks"]
+__all__ = ["V1_NAME", "SPEC_E2", "DRIFT_LINES", "pick_run", "v1_blocks", "drift_pairs", "drift_blocks"]
 
 Block = tuple[Any, ...]
 
@@ -52,7 +52,8 @@ def _ms(x: float | None) -> str:
     return "n/a" if not math.isfinite(x) else f"{x * 1e3:.3g} mm"
 
 
-def _pick(runs: Sequence[Run], law: str, companion: str | None, step: float) -> Run | None:
+def pick_run(runs: Sequence[Run], law: str, companion: str | None, step: float) -> Run | None:
+    """The run of this law, companion (None: the default run) and step, if flown."""
     for r in runs:
         if r.law == law and r.companion == companion and r.step is not None and abs(r.step - step) < 1e-12:
             return r
@@ -71,7 +72,7 @@ _EVENT_ROWS: list[tuple[str, Callable[[M.EventMetrics], str], bool]] = [
 
 def _v1_table(sc_id: str, step: float, runs: Sequence[Run], ms: dict[int, M.RunMetrics]) -> Block | None:
     cols = [(law, comp) for law in ("lrsmc", "stsmc") for comp in (None, V1_NAME)]
-    picked = [_pick([r for r in runs if r.scenario.id == sc_id], law, comp, step) for law, comp in cols]
+    picked = [pick_run([r for r in runs if r.scenario.id == sc_id], law, comp, step) for law, comp in cols]
     if any(r is None for r in picked):
         return None
     mets = [ms[id(r)] for r in picked if r is not None]

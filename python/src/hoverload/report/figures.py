@@ -6,7 +6,9 @@ over 10 s blocks.  It runs where the run was flown (a report worker), so only th
 kilobytes travel to whichever process draws the figure, never the record.
 
 :func:`plot_scenario` draws one scenario at one step (altitude, error, thrust, mass, d_hat,
-velocity error; runs overlaid), :func:`plot_drift` E2's m_hat, d_hat and rms e against time.  Both
+velocity error; runs overlaid), :func:`plot_drift` E2's m_hat, d_hat and rms e against time,
+:func:`plot_thrust` the thrust of each law with and without the observer (SPEC 2.i): the whole flight
+beside a window of a few tenths of a second drawn sample by sample, where the chatter is visible.  Both
 use a fixed layout (:func:`_fixed_layout`: margins in inches, the y labels in one column) instead
 of ``tight_layout``, which measured every text of the figure before the real draw measured them
 again: one draw per figure, at the dpi of the PNG.
@@ -24,9 +26,9 @@ import numpy as np
 from . import metrics as M
 from ..master import Run
 from .plotting import fixed_margins, pyplot
-from ..scenarios import LAW_LABELS, Scenario
+from ..scenarios import LAW_LABELS, Scenario, observer_name
 
-__all__ = ["PLOT_BUCKETS", "RunCurves", "run_curves", "plot_scenario", "plot_drift"]
+__all__ = ["PLOT_BUCKETS", "RunCurves", "run_curves", "plot_scenario", "plot_drift", "plot_thrust"]
 
 PLOT_BUCKETS = 2500
 """Curves longer than twice this are drawn as their min/max envelope over this many time buckets
@@ -86,6 +88,24 @@ class RunCurves:
     """first and last time [s], first and last true mass [kg]."""
     rms_e: Curve
     """rms of e over 10 s blocks [m] at each block's middle [s] (E2's drift figure)."""
+    thrust_zoom: Curve | None = None
+    """Every thrust sample of the scenario's ``thrust_zoom`` window (the last as long a window flown, for
+    a shortened run) [s], [N]; None: the scenario has no thrust figure."""
+    observer: str = "kalman"
+    """The run's ``observer`` setting (its companion's, else SPEC v3's default)."""
+    zoom_window: tuple[float, float] | None = None
+    """The ``[start, end)`` of :attr:`thrust_zoom` [s]."""
+
+
+def _zoom(t: np.ndarray, thrust: np.ndarray, window: tuple[float, float] | None
+          ) -> tuple[Curve | None, tuple[float, float] | None]:
+    if window is None or t.size == 0:
+        return None, None
+    a, b = window
+    if b > t[-1]:  # a shortened run: the same length at its end
+        a, b = max(float(t[0]), float(t[-1]) - (b - a)), float(t[-1]) + 1e-9
+    mask = M.window_mask(t, a, b)
+    return (t[mask].copy(), thrust[mask].copy()), (a, b)
 
 
 def _rms_blocks(t: np.ndarray, e: np.ndarray, step: float) -> Curve:
@@ -106,6 +126,7 @@ def run_curves(run: Run) -> RunCurves:
               "m_hat": rec["m_hat"], "d_hat": rec["d_hat"], "ve": M.velocity_error(rec), "d": rec["d"]}
     late = rec["thrust"][t >= min(1.0, t[-1] / 2)]
     label = LAW_LABELS.get(run.law, run.law) + (f", {run.companion}" if run.companion else "")
+    zoom, zoom_window = _zoom(t, rec["thrust"], run.scenario.thrust_zoom)
     return RunCurves(
         law=run.law, companion=run.companion, label=label, step_label=run.step_label,
         curves={name: envelope(t, y) for name, y in series.items()},
@@ -115,6 +136,9 @@ def run_curves(run: Run) -> RunCurves:
         thrust_late=(float(np.min(late)), float(np.max(late))) if late.size else None,
         ends=(float(t[0]), float(t[-1]), float(rec["mass"][0]), float(rec["mass"][-1])),
         rms_e=_rms_blocks(t, e, float(rec["step"][0])),
+        thrust_zoom=zoom,
+        observer=observer_name(run.controller_parameters),
+        zoom_window=zoom_window,
     )
 
 
@@ -239,4 +263,50 @@ def plot_drift(scenario: Scenario, pairs: Sequence[tuple[str, RunCurves]], path:
         ax.grid(True, alpha=0.3)
         _legend(ax, 8)
     _fixed_layout(fig, axes, title.count("\n") + 1 if title else 0, hspace=0.1)
+    _save(fig, path)
+
+
+# ------------------------------------------------------------------------------ thrust, observer on and off
+OBSERVER_STYLES = {"kalman": ("-", 1.0, 1.0), "off": ("-", 0.6, 0.45)}
+"""Line style, width and alpha per observer setting (v3's Kalman filter in front, v2 behind it)."""
+OFF_COLORS = {"lrsmc": "tab:gray", "stsmc": "tab:brown"}
+
+
+def plot_thrust(scenario: Scenario, runs: Sequence[RunCurves], path: str | PathLike[str]) -> None:
+    """Per law (rows): the thrust of the whole flight (left; min/max envelope) and every sample of the
+    scenario's ``thrust_zoom`` window (right), ``observer=kalman`` (v3) over ``observer=off`` (v2)."""
+    laws = [law for law in ("lrsmc", "stsmc") if any(r.law == law for r in runs)]
+    plt = pyplot()
+    fig, axes = plt.subplots(len(laws), 2, figsize=(12, 3.6 * len(laws) + 0.9), dpi=DPI, squeeze=False,
+                             gridspec_kw={"width_ratios": [2.0, 1.0]})
+    for row, law in zip(axes, laws):
+        ax_all, ax_zoom = row
+        mine = sorted((r for r in runs if r.law == law), key=lambda r: r.observer != "off")  # off first, behind
+        zoom_window = None
+        for r in mine:
+            style, width, alpha = OBSERVER_STYLES.get(r.observer, ("-", 1.0, 1.0))
+            color = COLORS[law] if r.observer == "kalman" else OFF_COLORS[law]
+            label = f"{LAW_LABELS.get(law, law)}, observer={r.observer}" + (" (v2)" if r.observer == "off" else " (v3)")
+            ax_all.plot(*r.curves["thrust"], style, color=color, lw=width * 0.7, alpha=alpha, label=label)
+            if r.thrust_zoom is not None and r.thrust_zoom[0].size:
+                tz, uz = r.thrust_zoom
+                ax_zoom.plot(tz, uz, ".-", color=color, lw=width, ms=2.5, alpha=max(alpha, 0.7), label=label)
+                zoom_window = r.zoom_window
+        _thrust_view(ax_all, mine)
+        if zoom_window is not None:
+            ax_all.axvspan(*zoom_window, color="k", alpha=0.25, lw=0)
+            ax_zoom.set_title(f"{zoom_window[0]:.4g}-{zoom_window[1]:.4g} s, every sample", fontsize=9)
+        ax_all.set_ylabel(f"thrust [N]\n{LAW_LABELS.get(law, law)}")
+        ax_all.yaxis.set_label_coords(-0.07, 0.5)
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+        _legend(ax_all, 7)
+        for te, _ in scenario.load_events():
+            ax_all.axvline(te, color="gray", lw=0.6, ls=":")
+    axes[-1][0].set_xlabel("time [s] (min/max envelope; shaded: the window on the right)")
+    axes[-1][1].set_xlabel("time [s]")
+    title = (f"{textwrap.fill(f'{scenario.id}: thrust with the observer (v3, SPEC 2.i) and without (v2)', 110)}\n"
+             f"(communication step {runs[0].step_label if runs else ''})")
+    fig.suptitle(title, fontsize=10, y=1 - 0.12 / fig.get_size_inches()[1])
+    fixed_margins(fig, left=1.0, right=0.2, bottom=0.6, top=0.75, wspace=0.18, hspace=0.3)
     _save(fig, path)

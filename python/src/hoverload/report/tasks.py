@@ -21,9 +21,9 @@ from . import metrics as M
 from . import me as RM
 from ..master import DEFAULT_CONTROLLER_FMU, Run, fly, write_run
 from ..progress import Progress
-from .figures import RunCurves, plot_drift, plot_scenario, run_curves
+from .figures import RunCurves, plot_drift, plot_scenario, plot_thrust, run_curves
 from .pool import TaskPool, default_jobs
-from ..scenarios import LAWS, SCENARIOS, Companion, Scenario
+from ..scenarios import LAWS, OBSERVERS, SCENARIOS, Companion, Scenario
 
 __all__ = ["ReportOptions", "RunSpec", "FlownRun", "FigureSpec", "plan", "figure_plan", "fly_spec", "draw_figure",
            "execute"]
@@ -113,7 +113,8 @@ def plan(options: ReportOptions) -> list[RunSpec]:
 
 @dataclass(frozen=True)
 class FigureSpec:
-    """One PNG: a scenario at one step (``labels`` None) or E2's drift (``labels``: one per member)."""
+    """One PNG: a scenario at one step (``kind`` ``"scenario"``), E2's drift (``"drift"``, ``labels``: one
+    per member) or a scenario's thrust with and without the observer (``"thrust"``)."""
 
     scenario: Scenario
     step: float
@@ -121,23 +122,39 @@ class FigureSpec:
     members: tuple[int, ...]
     """Indices into the plan of the runs it draws, in drawing order."""
     labels: tuple[str, ...] | None = None
+    kind: str = "scenario"
+
+
+def _observer_off(spec: RunSpec) -> bool:
+    return spec.companion is not None and spec.companion.controller.get("observer") == OBSERVERS["off"]
 
 
 def figure_plan(specs: Sequence[RunSpec], options: ReportOptions) -> list[FigureSpec]:
-    """Every scenario's figure per step flown, then E2's drift figures (the report's order)."""
+    """Every scenario's figure per step flown (without its ``observer=off`` companions, which have their
+    own), then E2's drift figures, then the thrust figures of the scenarios with a ``thrust_zoom`` (the
+    report's order)."""
     out = Path(options.out)
     figures = []
     for sc in options.scenarios:
         for h in sorted({s.step for s in specs if s.scenario.id == sc.id}):
             members = tuple(i for i, s in enumerate(specs)
-                            if s.scenario.id == sc.id and s.step == h and s.plant_interface == "cs")
+                            if s.scenario.id == sc.id and s.step == h and s.plant_interface == "cs"
+                            and not _observer_off(s))
             figures.append(FigureSpec(sc, h, out / f"{sc.id}_{h * 1e3:g}ms.png", members))
     for h in sorted({s.step for s in specs if s.scenario.drift_times}):
         pairs = ER.drift_pairs(specs, h, companion=lambda s: s.companion_name)
         if pairs:
             sc = pairs[0][1].scenario
             figures.append(FigureSpec(sc, h, out / f"{sc.id}_drift_{h * 1e3:g}ms.png",
-                                      tuple(specs.index(s) for _, s in pairs), tuple(label for label, _ in pairs)))
+                                      tuple(specs.index(s) for _, s in pairs), tuple(label for label, _ in pairs),
+                                      kind="drift"))
+    for sc in options.scenarios:
+        if sc.thrust_zoom is None:
+            continue
+        for h in sorted({s.step for s in specs if s.scenario.id == sc.id and _observer_off(s)}):
+            members = tuple(i for i, s in enumerate(specs) if s.scenario.id == sc.id and s.step == h
+                            and s.plant_interface == "cs" and (s.companion is None or _observer_off(s)))
+            figures.append(FigureSpec(sc, h, out / f"{sc.id}_thrust_{h * 1e3:g}ms.png", members, kind="thrust"))
     return figures
 
 
@@ -166,10 +183,12 @@ def fly_spec(spec: RunSpec, options: ReportOptions, progress: Callable[[int, int
 
 def draw_figure(figure: FigureSpec, curves: Sequence[RunCurves], progress: Any = None) -> Path:
     """Draw one figure from its runs' curves; return its path."""
-    if figure.labels is None:
-        plot_scenario(figure.scenario, curves, figure.path)
+    if figure.kind == "drift":
+        plot_drift(figure.scenario, list(zip(figure.labels or (), curves)), figure.path)
+    elif figure.kind == "thrust":
+        plot_thrust(figure.scenario, curves, figure.path)
     else:
-        plot_drift(figure.scenario, list(zip(figure.labels, curves)), figure.path)
+        plot_scenario(figure.scenario, curves, figure.path)
     return figure.path
 
 
