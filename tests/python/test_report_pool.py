@@ -20,7 +20,7 @@ import pytest
 from harness_flights import controller_fmu_path, plant_fmu_path
 from hoverload.report import tasks as report_tasks
 from hoverload.progress import Progress
-from hoverload.report.document import Report, ReportOptions, make_report
+from hoverload.report.document import Report, ReportOptions, make_report, plan
 from hoverload.report.pool import TaskError, TaskPool
 
 VOLATILE_JSON = ("wall_time_s", "steps_per_second")
@@ -54,12 +54,12 @@ def test_two_workers_give_the_serial_report_bit_for_bit(plant: str, max_duration
     assert repr(serial.claims) == repr(pooled.claims)
     names = sorted(p.name for p in serial.options.out.iterdir())
     assert names == sorted(p.name for p in pooled.options.out.iterdir())
-    # 14 scenario and drift figures, and the thrust figures of E1 and E2 at 1 and 10 ms (observer on and
-    # off); with the plant FMU the report also flies S2 and E1 at 1 ms against its Model Exchange
-    # interface (issue 18.3): one CSV and one comparison figure each, beside the CS runs.
+    # a CSV per planned run (the ME plant's runs too); 14 scenario and drift figures, the thrust figures
+    # of E1 and E2 at 1 and 10 ms (observer on and off) and, with the plant FMU, the two Model Exchange
+    # comparison figures (S2 and E1 at 1 ms, issue 18.3)
     me = 2 if plant == "fmu" else 0
-    assert sum(n.endswith(".csv") for n in names) == len(serial.runs) + me
-    assert sum(n.endswith(".png") for n in names) == 18 + me
+    assert sum(n.endswith(".csv") for n in names) == len(plan(serial.options))
+    assert sum(n.endswith(".png") for n in names) == len(serial.figures) == 18 + me
     for name in names:
         x, y = (serial.options.out / name).read_bytes(), (pooled.options.out / name).read_bytes()
         if name.endswith(".json"):
