@@ -76,6 +76,8 @@ impl CtrlParams {
             gamma1: g(cvr::GAMMA1),
             gamma2: g(cvr::GAMMA2),
             g: g(cvr::G),
+            m_hat_start: g(cvr::M_HAT_START),
+            d_hat_start: g(cvr::D_HAT_START),
             m_hat_min: g(cvr::M_HAT_MIN),
             m_hat_max: g(cvr::M_HAT_MAX),
             derivative_form: if self.derivative_form == 2 {

@@ -249,6 +249,7 @@ pub fn test(root: &Path, opts: &BuildOptions) -> Result<(), String> {
         ]),
         "cargo clippy",
     )?;
+    law_no_std_build(root)?;
     run(
         cargo().current_dir(root).args(["test", "--workspace"]),
         "cargo test",
@@ -287,6 +288,39 @@ pub fn test(root: &Path, opts: &BuildOptions) -> Result<(), String> {
     )?;
     println!("cargo fmu test: all suites passed");
     Ok(())
+}
+
+/// The Cortex-M4F/M7 target the law crate must build for (issue 17).
+pub const LAW_NO_STD_TRIPLE: &str = "thumbv7em-none-eabihf";
+
+/// `cargo build -p hoverload-law --release --target thumbv7em-none-eabihf`: the law stays
+/// `#![no_std]`, allocation-free and portable (a `std` item or an allocation in it fails here,
+/// not on the vehicle). Skipped with a note when the target is not installed, unless
+/// `HOVERLOAD_PLATFORMS=1` (set by .ci/run, which installs it) requires it.
+pub fn law_no_std_build(root: &Path) -> Result<(), String> {
+    let required = std::env::var("HOVERLOAD_PLATFORMS").as_deref() == Ok("1");
+    if !platforms::has_rust_target(platforms::rust_sysroot().as_deref(), LAW_NO_STD_TRIPLE) {
+        let why = format!(
+            "the {LAW_NO_STD_TRIPLE} target is not installed (rustup target add {LAW_NO_STD_TRIPLE})"
+        );
+        if required {
+            return Err(format!("HOVERLOAD_PLATFORMS=1 but {why}"));
+        }
+        println!("fmu-build: skipped the no_std build of hoverload-law: {why}");
+        return Ok(());
+    }
+    run(
+        cargo().current_dir(root).args([
+            "build",
+            "--quiet",
+            "--package",
+            "hoverload-law",
+            "--release",
+            "--target",
+            LAW_NO_STD_TRIPLE,
+        ]),
+        "cargo build -p hoverload-law --release --target thumbv7em-none-eabihf",
+    )
 }
 
 /// libclang for bindgen: `LIBCLANG_PATH`, or a libclang shared library where Debian and most

@@ -539,7 +539,7 @@ pub fn check_glibc_floor(binary: &[u8]) -> Result<(), String> {
 }
 
 /// The C library's elementary functions (and their `f`/`l` variants) that no shipped binary may
-/// import: the law's and the plant's come from `src/models/math.rs` (the `libm` crate compiled
+/// import: the law's and the plant's come from `law/src/math.rs` (the `libm` crate compiled
 /// in), so that every platform gives the same bits (issue 17); an import would mean that some
 /// code calls the host's `f64::sin` & co. again. The exact ones (`ceil`, `floor`, `fabs`,
 /// `fmod`, ...: IEEE 754 leaves them no rounding) and `sqrt` (correctly rounded everywhere)
@@ -592,7 +592,7 @@ pub fn check_no_c_math(binary: &[u8]) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "imports the C library's math functions {bad:?}: the models' elementary functions must come from src/models/math.rs (the same bits on every platform)"
+            "imports the C library's math functions {bad:?}: the models' elementary functions must come from law/src/math.rs (the same bits on every platform)"
         ))
     }
 }

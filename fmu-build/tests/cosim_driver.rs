@@ -3,7 +3,7 @@
 //! for the win64 `.dll` (LoadLibrary), run under wine. Both fly 25 s of scenario S2 (the first
 //! payload event at 20 s included) and print every output after every step with %.17g (which
 //! reads back exactly); the outputs must be the same bits (issue 17: every elementary function
-//! of the models is compiled in, `src/models/math.rs`; before, msvcrt's `pow`, `cos`, ... under
+//! of the models is compiled in, `law/src/math.rs`; before, msvcrt's `pow`, `cos`, ... under
 //! wine moved them by up to 1.8e-15 relative against glibc's).
 //!
 //! Skipped with a note when gcc, MinGW-w64 or wine is missing, unless `HOVERLOAD_PLATFORMS=1`

@@ -168,7 +168,7 @@ fn win64_dlls_import_only_system_dlls_and_export_only_fmi() {
 #[test]
 fn no_shipped_binary_imports_the_c_librarys_math() {
     // Issue 17: the law's and the plant's sin, cos, exp, pow, ... are compiled in
-    // (src/models/math.rs), so a platform's libm cannot change a bit. Every staged binary of
+    // (law/src/math.rs), so a platform's libm cannot change a bit. Every staged binary of
     // every platform built here.
     let mut checked = 0;
     for f in fmus::shipped() {

@@ -3,6 +3,7 @@
 #![forbid(unsafe_code)]
 
 pub mod controller;
-pub mod math;
+/// The elementary functions of the law and the plant: one source, the law crate's.
+pub use hoverload_law::math;
 pub mod plant;
 pub mod probe;

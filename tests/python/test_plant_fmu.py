@@ -11,7 +11,7 @@ floating-point arithmetic) written with the same floating-point operations in th
 issue 17 both called the same libm (glibc) and agreed bit for bit; now the FMU's sin, cos, exp and
 expm1 come from the pure-Rust ``libm`` crate compiled into it (the same bits on every platform), and
 Python's from glibc.  Each of those results is within 1 ulp of the other (both are faithfully rounded;
-``src/models/math.rs`` tests it), so the two plants part in the last bits, and the tolerance is the
+``law/src/math.rs`` tests it), so the two plants part in the last bits, and the tolerance is the
 first-order growth of such differences, not a figure read off a run:
 
 * a result 1 ulp apart perturbs the term it enters by at most 2^-52 relative; every later operation

@@ -6,9 +6,9 @@
 //! No FMI here.
 #![forbid(unsafe_code)]
 
-use super::observer::{Observer, Tuning};
-use crate::models::math;
-use std::cell::Cell;
+use crate::math;
+use crate::observer::{Observer, Tuning};
+use core::cell::Cell;
 
 /// Which law computes the thrust (`law` enumeration).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +56,63 @@ pub enum Regressor {
     Command = 2,
 }
 
+/// Each switch's items as the FMU's enumeration types declare them: its name, its description,
+/// and per variant the item name, its code (the `= n` of the variant) and a description.
+macro_rules! items {
+    ($($t:ident $name:literal $description:literal { $($v:ident $item:literal $what:literal,)+ })+) => {$(
+        impl $t {
+            /// The enumeration type's name.
+            pub const TYPE_NAME: &'static str = $name;
+            /// What the switch selects.
+            pub const DESCRIPTION: &'static str = $description;
+            /// (item name, code, description) of every variant.
+            pub const ITEMS: &'static [(&'static str, i32, &'static str)] =
+                &[$(($item, $t::$v as i32, $what)),+];
+
+            /// The variant of code `code` (`None`: no item).
+            pub const fn from_code(code: i32) -> Option<$t> {
+                $(if code == $t::$v as i32 {
+                    return Some($t::$v);
+                })+
+                None
+            }
+
+            /// Its code.
+            pub const fn code(self) -> i32 {
+                self as i32
+            }
+        }
+    )+};
+}
+
+items! {
+    Law "Law" "Control law computing the thrust" {
+        LrSmc "lrsmc" "Learning-rate sliding-mode control with mass and disturbance estimation (the paper's controller)",
+        StSmc "stsmc" "Super-twisting sliding-mode baseline with fixed nominal mass (eq. 29)",
+    }
+    DerivativeForm "DerivativeForm" "Form of the time derivative of the power term beta*P(e)" {
+        Exact "exact" "beta*r*|e|^(r-1)*e', the true derivative (default)",
+        Printed "printed" "beta*r*e^r*e' as eqs. 15/21 print it (diverges on reference steps)",
+    }
+    Adaptation "Adaptation" "When the estimator of eq. 26 integrates" {
+        BoundaryLayer "boundary_layer" "Only while |s| <= delta (default)",
+        Always "always" "Always, the paper as printed (diverges on reference steps)",
+        Off "off" "Never: m_hat and d_hat stay at their start values",
+    }
+    AntiWindup "AntiWindup" "What a thrust limit does to the estimators (m_hat, d_hat; the super-twisting integral)" {
+        Freeze "freeze" "Hold them over a step where the unlimited command is beyond a limit and their update would push it further (default)",
+        Off "off" "Integrate whatever the limit (v1; winds up at a limit)",
+    }
+    Regressor "Regressor" "Regressor rho of the mass law m_hat' = -gamma2*s*rho" {
+        Desired "desired" "rho = g + az_ref, on the reference trajectory: unbiased by sensor noise (default)",
+        Command "command" "rho = u_hat_1z, eq. 26 as printed (v1; sensor noise makes m_hat drift up)",
+    }
+    Observer "Observer" "State observer in front of the law: what z and vz the law runs on" {
+        Kalman "kalman" "Three-state Kalman filter (altitude, vertical velocity, acceleration bias) predicted with the law's own command (default)",
+        Off "off" "The law on the measured z and vz (v2; for a master that already feeds filtered estimates)",
+    }
+}
+
 /// The controller's measured and commanded signals at one sample (SI units).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Inputs {
@@ -98,6 +155,9 @@ pub struct Params {
     pub gamma2: f64,
     /// g [m/s2]: gravitational acceleration.
     pub g: f64,
+    /// m_hat_start [kg], d_hat_start [N]: the estimates at initialization.
+    pub m_hat_start: f64,
+    pub d_hat_start: f64,
     /// m_hat_min, m_hat_max [kg]: projection bounds of m_hat.
     pub m_hat_min: f64,
     pub m_hat_max: f64,
@@ -124,39 +184,46 @@ pub struct Params {
     pub tuning: Tuning,
 }
 
+impl Params {
+    /// The paper's Table 2 and SPEC defaults (the FMU's start values).
+    pub const DEFAULT: Params = Params {
+        law: Law::LrSmc,
+        a0: 10.0,
+        b: 3.0,
+        beta: 1.5,
+        p: 1.0,
+        q: 3.0,
+        delta: 1.0,
+        k1: 7.5,
+        k2: 8.0,
+        gamma1: 1.5,
+        gamma2: 2.0,
+        g: 9.8,
+        m_hat_start: 2.0,
+        d_hat_start: 0.0,
+        m_hat_min: 0.05,
+        m_hat_max: 1000.0,
+        derivative_form: DerivativeForm::Exact,
+        adaptation: Adaptation::BoundaryLayer,
+        anti_windup: AntiWindup::Freeze,
+        regressor: Regressor::Desired,
+        singularity_floor: 1e-3,
+        beta_st: 1.25,
+        k3: 3.5,
+        k4: 6.0,
+        m_nominal: 2.0,
+        thrust_min: 0.0,
+        thrust_max: 1e6,
+        cos_tilt_min: 0.5,
+        observer: Observer::Kalman,
+        tuning: Tuning::DEFAULT,
+    };
+}
+
 impl Default for Params {
-    /// The paper's Table 2 and SPEC defaults.
+    /// [`Params::DEFAULT`].
     fn default() -> Self {
-        Params {
-            law: Law::LrSmc,
-            a0: 10.0,
-            b: 3.0,
-            beta: 1.5,
-            p: 1.0,
-            q: 3.0,
-            delta: 1.0,
-            k1: 7.5,
-            k2: 8.0,
-            gamma1: 1.5,
-            gamma2: 2.0,
-            g: 9.8,
-            m_hat_min: 0.05,
-            m_hat_max: 1000.0,
-            derivative_form: DerivativeForm::Exact,
-            adaptation: Adaptation::BoundaryLayer,
-            anti_windup: AntiWindup::Freeze,
-            regressor: Regressor::Desired,
-            singularity_floor: 1e-3,
-            beta_st: 1.25,
-            k3: 3.5,
-            k4: 6.0,
-            m_nominal: 2.0,
-            thrust_min: 0.0,
-            thrust_max: 1e6,
-            cos_tilt_min: 0.5,
-            observer: Observer::Kalman,
-            tuning: Tuning::default(),
-        }
+        Params::DEFAULT
     }
 }
 

@@ -25,7 +25,7 @@
 //!   algorithm; they may still differ where glibc's compiled code rounds an intermediate
 //!   differently (both < 1 ulp).
 //!
-//! Each is tested against the host's (`math_tests`): within 1 ulp (2 for `powf`), and `sqrt`
+//! Each is tested against the host's (the tests below): within 1 ulp (2 for `powf`), and `sqrt`
 //! bit for bit.
 #![forbid(unsafe_code)]
 
@@ -83,6 +83,7 @@ mod tests {
     //! implementation: both are within 1 ulp of the exact value (faithfully rounded), so they
     //! can differ by at most 1 ulp; `sqrt` is correctly rounded in both, so bit for bit.
     use super::*;
+    use std::eprintln;
 
     /// Distance in units in the last place between two finite doubles of the same sign.
     fn ulps(a: f64, b: f64) -> u64 {

@@ -5,7 +5,7 @@
 //! is into a `#![no_std]` crate. No FMI here.
 #![forbid(unsafe_code)]
 
-use super::law::BIG;
+use crate::law::BIG;
 
 /// Which front end feeds the law (`observer` enumeration, SPEC 2.i).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,15 +29,20 @@ pub struct Tuning {
     pub q_bias: f64,
 }
 
-impl Default for Tuning {
+impl Tuning {
     /// SPEC 2.i defaults (E1/E2's RTK noise 0.01 m / 0.02 m/s).
+    pub const DEFAULT: Tuning = Tuning {
+        sigma_z: 0.01,
+        sigma_vz: 0.02,
+        q_accel: 0.5,
+        q_bias: 2.0,
+    };
+}
+
+impl Default for Tuning {
+    /// [`Tuning::DEFAULT`].
     fn default() -> Self {
-        Tuning {
-            sigma_z: 0.01,
-            sigma_vz: 0.02,
-            q_accel: 0.5,
-            q_bias: 2.0,
-        }
+        Tuning::DEFAULT
     }
 }
 

@@ -9,7 +9,7 @@
 //!   x^2 = x*x is the correctly rounded square; x^0 = 1 and x^1 = x are exact as before. Any other
 //!   exponent goes to `math::powf`: bit-identical to it. (The transcription below calls the
 //!   host's `f64::powf`, `f64::asinh`, `f64::cos`: since issue 17 the law's come from the `libm`
-//!   crate (`models::math`), at most 1 ulp from glibc's each, which the bounds below absorb.)
+//!   crate (`hoverload_law::math`), at most 1 ulp from glibc's each, which the bounds below absorb.)
 //! * `asinh` (the -k2*asinh(s) term): up to |x| = 2^-5 its Taylor series to x^9 (truncation
 //!   below 2^-55, within 1 ulp of asinh); then ln_1p(|x| + x^2/(1 + sqrt(1 + x^2))), the same
 //!   formula as `f64::asinh` (which writes the fraction as |x|/(hypot(1, 1/|x|) + 1/|x|)) with a
@@ -26,11 +26,15 @@
 //! reaching law plus a few ulp of its own terms, the thrust by m_hat times that over the tilt.
 //! The comparison below uses exactly these first-order bounds, with the issue's 1e-12 relative.
 
-use super::law::{
+use crate::law::{
     self, BIG, DerivativeForm, Inputs, MAX_MULTIPLIED_EXPONENT, Params, Regressor, States, asinh,
     held, pow_nonneg, powi, sat, tilt_factor,
 };
-use crate::models::math;
+use crate::math;
+#[allow(unused_imports)]
+use std::prelude::rust_2024::*;
+#[allow(unused_imports)]
+use std::{eprintln, format, println, vec};
 
 /// The issue's bound: results within 1e-12 relative of today's.
 const REL: f64 = 1e-12;
