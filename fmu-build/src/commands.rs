@@ -4,7 +4,7 @@ use crate::compile::{self, Linux64};
 use crate::fmus::{self, Fmi, FmuSpec};
 use crate::platforms::{self, Platform};
 use crate::process::{cargo, run};
-use crate::{assemble, engine, figures, ssp, venv};
+use crate::{assemble, engine, figures, firmware, ssp, venv};
 use hoverload::core::Model;
 use hoverload::models::controller::AltitudeController;
 use hoverload::models::plant::QuadrotorPlant;
@@ -250,6 +250,7 @@ pub fn test(root: &Path, opts: &BuildOptions) -> Result<(), String> {
         "cargo clippy",
     )?;
     law_no_std_build(root)?;
+    firmware_lints(root)?;
     run(
         cargo().current_dir(root).args(["test", "--workspace"]),
         "cargo test",
@@ -321,6 +322,23 @@ pub fn law_no_std_build(root: &Path) -> Result<(), String> {
         ]),
         "cargo build -p hoverload-law --release --target thumbv7em-none-eabihf",
     )
+}
+
+/// rustfmt and clippy on `firmware/` (its own workspace, for its own target, so the workspace's
+/// runs above miss it). Skipped with a note when its Rust target or qemu is missing, unless
+/// `HOVERLOAD_PLATFORMS=1` (set by .ci/run) requires it; its L14 run is
+/// fmu-build/tests/cosim_driver.rs's.
+fn firmware_lints(root: &Path) -> Result<(), String> {
+    let missing = firmware::missing_tools();
+    if !missing.is_empty() {
+        let why = format!("firmware/ needs {}", missing.join(" and "));
+        if std::env::var("HOVERLOAD_PLATFORMS").as_deref() == Ok("1") {
+            return Err(format!("HOVERLOAD_PLATFORMS=1 but {why}"));
+        }
+        println!("fmu-build: skipped the firmware's lints: {why}");
+        return Ok(());
+    }
+    firmware::lints(root)
 }
 
 /// libclang for bindgen: `LIBCLANG_PATH`, or a libclang shared library where Debian and most

@@ -12,6 +12,7 @@ pub mod description3;
 pub mod docs;
 pub mod engine;
 pub mod figures;
+pub mod firmware;
 pub mod fmus;
 pub mod licenses;
 pub mod package;

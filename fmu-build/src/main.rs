@@ -13,6 +13,9 @@ commands:
                                 tables from the variable tables
   test [OPTIONS]                build, then run every test (Rust, lints, Python)
   demo [OPTIONS]                build, fly the scenarios and write the report to out/
+  firmware                      build firmware/ (closed loop L14 with hoverload-law for the
+                                Cortex-M4F), print its footprint, run it on qemu-system-arm's
+                                MPS2 AN386 board; the last line is L14's hash
   probe-fmu                     package the Probe test fixture as target/fmu/test/Probe.fmu
                                 (not shipped; the trivial FMU of `python -m hoverload bench`)
 
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
             }
         }
         Some("describe") => commands::describe(&root),
+        Some("firmware") => fmu_build::firmware::command(&root),
         Some("probe-fmu") => {
             fmu_build::probe_fmu::write(&root).map(|p| println!("wrote {}", p.display()))
         }

@@ -11,7 +11,7 @@
 
 use fmu_build::fmus::Fmi;
 use fmu_build::platforms::{self, Linux64Builder, Platform};
-use fmu_build::{assemble, commands, figures};
+use fmu_build::{assemble, commands, figures, firmware};
 use hoverload::core::Model;
 use hoverload::models::controller::AltitudeController;
 use hoverload::models::plant::QuadrotorPlant;
@@ -616,7 +616,7 @@ fn l14_hash(mut cmd: Command, lib: &Path) -> String {
 const AARCH64_SYSROOT: &str = "/usr/aarch64-linux-gnu";
 
 #[test]
-fn l14_gives_one_hash_on_linux64_win64_and_aarch64_linux() {
+fn l14_gives_one_hash_on_linux64_win64_aarch64_linux_and_a_cortex_m() {
     if platforms::which("cc").is_none() {
         return skip("no C compiler (cc) on PATH");
     }
@@ -678,6 +678,23 @@ fn l14_gives_one_hash_on_linux64_win64_and_aarch64_linux() {
         _ => skip(
             "aarch64-linux: no aarch64-linux-gnu-gcc (gcc-aarch64-linux-gnu), qemu-aarch64 (qemu-user) or staged aarch64-linux binary",
         ),
+    }
+
+    // A Cortex-M4F under qemu-system-arm: no FMU, hoverload-law itself in firmware/ (the same
+    // loop in Rust), what `cargo fmu firmware` runs.
+    let missing = firmware::missing_tools();
+    if missing.is_empty() {
+        let elf = firmware::build(&commands::root()).unwrap_or_else(|e| panic!("{e}"));
+        let run = firmware::run_qemu(&elf).unwrap_or_else(|e| panic!("{e}"));
+        eprintln!(
+            "L14 Cortex-M4F (qemu-system-arm -machine {}, {:.2} s): {}",
+            firmware::MACHINE,
+            run.elapsed.as_secs_f64(),
+            run.hash
+        );
+        assert_eq!(run.hash, linux, "Cortex-M4F under qemu vs linux64");
+    } else {
+        skip(&format!("Cortex-M: no {}", missing.join(", no ")));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,10 +15,11 @@
  *
  * Prints "<16 hex digits> L14" as its last line (with L14_TRACE set, every sample's k, thrust,
  * m_hat, d_hat before it). The value references come from the command line
- * (fmu-build/tests/same_bits.rs looks them up by name in the variable table). Only + - * / on
+ * (fmu-build/tests/cosim_driver.rs looks them up by name in the variable table). Only + - * / on
  * doubles here, each correctly rounded by IEEE 754, and no contraction into fused multiply-adds
  * (-ffp-contract=off; C99 mode forbids it across statements anyway): the loop's own arithmetic
- * is the same on every platform, so the hash shows the FMU's bits.
+ * is the same on every platform, so the hash shows the FMU's bits. firmware/src/l14.rs is the
+ * same loop in Rust around hoverload-law on a Cortex-M4F (the fourth platform of the test).
  *
  * Exit code 0 when every call returned fmi2OK, 1 otherwise, 2 on a usage or load error.
  */
