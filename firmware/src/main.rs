@@ -1,7 +1,8 @@
-//! L14 of issue 17 on a Cortex-M4F: qemu's ARM MPS2 with the AN386 FPGA image. Flies the closed
-//! loop with hoverload-law and prints over semihosting the board's FPU state, the stack the
-//! flight needed (painted and measured), the law's RAM and, as the first word of its last line,
-//! L14's hash; then ends qemu (exit status 0, or 1 after a panic).
+//! L14 of issue 17 on a Cortex-M4F: qemu's ARM MPS2 with the AN386 FPGA image (or, with the
+//! feature `m7`, the Cortex-M7 of the AN500). Flies the closed loop with hoverload-law and prints
+//! over semihosting the board's FPU state, the stack the flight needed (painted and measured), the
+//! law's RAM and, as the first word of its last line, L14's hash; then ends qemu (exit status 0,
+//! or 1 after a panic).
 
 #![no_std]
 #![no_main]
@@ -13,6 +14,12 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use hoverload_law::{Inputs, Params, State};
 
+/// The board this image is built for (firmware/memory-m4f.x, memory-m7.x).
+#[cfg(not(feature = "m7"))]
+const BOARD: &str = "MPS2 AN386 (Cortex-M4F, single-precision FPU: f64 in soft-float)";
+#[cfg(feature = "m7")]
+const BOARD: &str = "MPS2 AN500 (Cortex-M7, double-precision FPU)";
+
 /// CPACR's CP10 and CP11 fields (bits 20-23): full access to the FPU.
 const CPACR_FPU_FULL: u32 = 0xF << 20;
 
@@ -22,7 +29,8 @@ fn main() -> ! {
     let cpacr = core.SCB.cpacr.read();
     assert_eq!(cpacr & CPACR_FPU_FULL, CPACR_FPU_FULL, "FPU not enabled");
     hprintln!(
-        "hoverload firmware on the MPS2 AN386 (Cortex-M4F), FPU enabled (CPACR {:#010x})",
+        "hoverload firmware on the {}, FPU enabled (CPACR {:#010x})",
+        BOARD,
         cpacr
     );
 

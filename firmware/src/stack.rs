@@ -43,7 +43,7 @@ pub fn paint() -> Painted {
     while p < top {
         // SAFETY: [bottom, top) is the part of the stack region below the stack pointer: no
         // frame lives there, nothing else owns it (no heap, no interrupts), and it is RAM
-        // (memory.x); words, aligned (link.x asserts _stack_end % 4 == 0).
+        // (memory-m4f.x, memory-m7.x); words, aligned (link.x asserts _stack_end % 4 == 0).
         unsafe { ptr::write_volatile(p as *mut u32, PAINT) };
         p += 4;
     }

@@ -1,7 +1,9 @@
 //! `cargo fmu firmware` (issue 17 point 4): the bare-metal L14 example in `firmware/` built for
-//! the Cortex-M4F (`thumbv7em-none-eabihf`), booted on qemu-system-arm's ARM MPS2 AN386 board
-//! with semihosting, its output passed through (the last line: L14's hash as its first word);
-//! and the image's footprint read from its ELF sections and symbols.
+//! two boards qemu-system-arm emulates, the ARM MPS2 with the AN386 image (Cortex-M4F: its FPU is
+//! single precision, so the law's f64 runs in soft-float) and with the AN500 image (Cortex-M7,
+//! built with `target-cpu=cortex-m7`: the law's f64 on its double-precision FPU), each booted with
+//! semihosting and its output passed through (the last line: the M4F's L14 hash as its first
+//! word); and the images' footprint read from their ELF sections and symbols.
 
 use crate::platforms;
 use crate::process::{cargo, run};
@@ -14,23 +16,68 @@ use std::time::{Duration, Instant};
 /// The Rust target of the Cortex-M4F and M7 with their FPU (hard-float ABI), the law's no_std
 /// target.
 pub const TRIPLE: &str = crate::commands::LAW_NO_STD_TRIPLE;
-/// qemu's machine: ARM MPS2 with the AN386 FPGA image, a Cortex-M4 with FPU (firmware/memory.x).
-pub const MACHINE: &str = "mps2-an386";
 /// The emulator (Debian: qemu-system-arm).
 pub const QEMU: &str = "qemu-system-arm";
 /// Longer than any healthy run (about a second); a hung image is killed and reported.
 const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 
+/// A board the firmware is built for and booted on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Board {
+    /// MPS2 AN386: Cortex-M4 with FPv4-SP (firmware/memory-m4f.x); the default build.
+    M4f,
+    /// MPS2 AN500: Cortex-M7 with FPv5-D16 (feature `m7`, firmware/memory-m7.x).
+    M7,
+}
+
+impl Board {
+    /// Both, in the order `cargo fmu firmware` runs them (the M4F, the reference board, last).
+    pub const ALL: [Board; 2] = [Board::M7, Board::M4f];
+
+    /// What the board is, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Board::M4f => "Cortex-M4F (MPS2 AN386)",
+            Board::M7 => "Cortex-M7 (MPS2 AN500)",
+        }
+    }
+
+    /// qemu's `-machine`.
+    pub fn machine(self) -> &'static str {
+        match self {
+            Board::M4f => "mps2-an386",
+            Board::M7 => "mps2-an500",
+        }
+    }
+
+    /// The rustc flags of its build: the link script (as firmware/.cargo/config.toml gives it to a
+    /// plain `cargo build`), and for the M7 its CPU, which brings its double-precision FPU.
+    fn rustflags(self) -> &'static str {
+        match self {
+            Board::M4f => "-C link-arg=-Tlink.x",
+            Board::M7 => "-C link-arg=-Tlink.x -C target-cpu=cortex-m7",
+        }
+    }
+
+    /// Its cargo target directory (the two builds differ in flags and features).
+    fn target_dir(self, root: &Path) -> PathBuf {
+        root.join(match self {
+            Board::M4f => "target/firmware",
+            Board::M7 => "target/firmware-m7",
+        })
+    }
+
+    /// Where its release build puts the image.
+    pub fn elf_path(self, root: &Path) -> PathBuf {
+        self.target_dir(root)
+            .join(TRIPLE)
+            .join("release/hoverload-firmware")
+    }
+}
+
 /// The firmware crate (its own workspace).
 pub fn crate_dir(root: &Path) -> PathBuf {
     root.join("firmware")
-}
-
-/// Where `cargo build --release` in `firmware/` puts the image (firmware/.cargo/config.toml).
-pub fn elf_path(root: &Path) -> PathBuf {
-    root.join("target/firmware")
-        .join(TRIPLE)
-        .join("release/hoverload-firmware")
 }
 
 /// What is missing to build and run the firmware: one message per piece.
@@ -45,15 +92,23 @@ pub fn missing_tools() -> Vec<String> {
     missing
 }
 
-/// `cargo build --release --locked` of `firmware/`; the image's path.
-pub fn build(root: &Path) -> Result<PathBuf, String> {
+/// `cargo build --release --locked` of `firmware/` for `board`; the image's path. The flags are
+/// set here whatever the caller's environment holds.
+pub fn build(root: &Path, board: Board) -> Result<PathBuf, String> {
+    let mut cmd = cargo();
+    cmd.current_dir(crate_dir(root))
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env("RUSTFLAGS", board.rustflags())
+        .args(["build", "--release", "--locked", "--quiet", "--target-dir"])
+        .arg(board.target_dir(root));
+    if board == Board::M7 {
+        cmd.args(["--features", "m7"]);
+    }
     run(
-        cargo()
-            .current_dir(crate_dir(root))
-            .args(["build", "--release", "--locked", "--quiet"]),
-        "cargo build (firmware/, thumbv7em-none-eabihf)",
+        &mut cmd,
+        &format!("cargo build (firmware/, {TRIPLE}, {})", board.name()),
     )?;
-    Ok(elf_path(root))
+    Ok(board.elf_path(root))
 }
 
 /// The firmware's lints: rustfmt and clippy with warnings as errors, for its own target.
@@ -64,18 +119,17 @@ pub fn lints(root: &Path) -> Result<(), String> {
             .args(["fmt", "--check"]),
         "cargo fmt --check (firmware/)",
     )?;
-    run(
-        cargo().current_dir(crate_dir(root)).args([
-            "clippy",
-            "--release",
-            "--locked",
-            "--quiet",
-            "--",
-            "-D",
-            "warnings",
-        ]),
-        "cargo clippy (firmware/)",
-    )
+    for features in [&[][..], &["--features", "m7"][..]] {
+        run(
+            cargo()
+                .current_dir(crate_dir(root))
+                .args(["clippy", "--release", "--locked", "--quiet"])
+                .args(features)
+                .args(["--", "-D", "warnings"]),
+            &format!("cargo clippy (firmware/ {})", features.join(" ")),
+        )?;
+    }
+    Ok(())
 }
 
 /// One boot of the image under qemu.
@@ -89,12 +143,12 @@ pub struct QemuRun {
     pub elapsed: Duration,
 }
 
-/// The qemu command that boots `elf` with semihosting on the host's stdout.
-pub fn qemu_command(elf: &Path) -> Command {
+/// The qemu command that boots `elf` on `board` with semihosting on the host's stdout.
+pub fn qemu_command(elf: &Path, board: Board) -> Command {
     let mut cmd = Command::new(QEMU);
     cmd.args([
         "-machine",
-        MACHINE,
+        board.machine(),
         "-nographic",
         "-semihosting-config",
         "enable=on,target=native",
@@ -104,10 +158,10 @@ pub fn qemu_command(elf: &Path) -> Command {
     cmd
 }
 
-/// Boot `elf` on the board; the run, if qemu exited with status 0 (the firmware's
+/// Boot `elf` on `board`; the run, if qemu exited with status 0 (the firmware's
 /// `debug::exit(EXIT_SUCCESS)`) and the last line is `<16 hex digits> L14`.
-pub fn run_qemu(elf: &Path) -> Result<QemuRun, String> {
-    let mut cmd = qemu_command(elf);
+pub fn run_qemu(elf: &Path, board: Board) -> Result<QemuRun, String> {
+    let mut cmd = qemu_command(elf, board);
     let start = Instant::now();
     let mut child = cmd
         .stdin(Stdio::null())
@@ -299,8 +353,9 @@ pub fn footprint_table(f: &Footprint) -> String {
     s
 }
 
-/// `cargo fmu firmware`: build, print the footprint, boot under qemu and pass its output
-/// through, so the last line is the firmware's: L14's hash, then " L14".
+/// `cargo fmu firmware`: for each board build, print the footprint, boot under qemu and pass its
+/// output through; the M4F last, so the last line is its: L14's hash, then " L14". Fails when
+/// the boards' hashes differ.
 pub fn command(root: &Path) -> Result<(), String> {
     let missing = missing_tools();
     if !missing.is_empty() {
@@ -309,15 +364,24 @@ pub fn command(root: &Path) -> Result<(), String> {
             missing.join(" and ")
         ));
     }
-    let elf = build(root)?;
-    let bytes = std::fs::read(&elf).map_err(|e| format!("{}: {e}", elf.display()))?;
-    print!("{}", footprint_table(&footprint(&bytes)?));
-    let qemu = run_qemu(&elf)?;
-    println!(
-        "fmu-build: {QEMU} -machine {MACHINE}: exited 0 in {:.2} s",
-        qemu.elapsed.as_secs_f64()
-    );
-    print!("{}", qemu.output);
+    let mut hashes = Vec::new();
+    for board in Board::ALL {
+        let elf = build(root, board)?;
+        let bytes = std::fs::read(&elf).map_err(|e| format!("{}: {e}", elf.display()))?;
+        println!("{}: {}", board.name(), elf.display());
+        print!("{}", footprint_table(&footprint(&bytes)?));
+        let qemu = run_qemu(&elf, board)?;
+        println!(
+            "fmu-build: {QEMU} -machine {}: exited 0 in {:.2} s",
+            board.machine(),
+            qemu.elapsed.as_secs_f64()
+        );
+        print!("{}", qemu.output);
+        hashes.push((board, qemu.hash));
+    }
+    if hashes.iter().any(|(_, h)| *h != hashes[0].1) {
+        return Err(format!("the boards' L14 hashes differ: {hashes:?}"));
+    }
     Ok(())
 }
 

@@ -680,19 +680,23 @@ fn l14_gives_one_hash_on_linux64_win64_aarch64_linux_and_a_cortex_m() {
         ),
     }
 
-    // A Cortex-M4F under qemu-system-arm: no FMU, hoverload-law itself in firmware/ (the same
-    // loop in Rust), what `cargo fmu firmware` runs.
+    // Cortex-M under qemu-system-arm: no FMU, hoverload-law itself in firmware/ (the same loop
+    // in Rust), what `cargo fmu firmware` runs: the M4F (f64 in soft-float) and the M7 (f64 on
+    // its double-precision FPU).
     let missing = firmware::missing_tools();
     if missing.is_empty() {
-        let elf = firmware::build(&commands::root()).unwrap_or_else(|e| panic!("{e}"));
-        let run = firmware::run_qemu(&elf).unwrap_or_else(|e| panic!("{e}"));
-        eprintln!(
-            "L14 Cortex-M4F (qemu-system-arm -machine {}, {:.2} s): {}",
-            firmware::MACHINE,
-            run.elapsed.as_secs_f64(),
-            run.hash
-        );
-        assert_eq!(run.hash, linux, "Cortex-M4F under qemu vs linux64");
+        for board in firmware::Board::ALL {
+            let elf = firmware::build(&commands::root(), board).unwrap_or_else(|e| panic!("{e}"));
+            let run = firmware::run_qemu(&elf, board).unwrap_or_else(|e| panic!("{e}"));
+            eprintln!(
+                "L14 {} (qemu-system-arm -machine {}, {:.2} s): {}",
+                board.name(),
+                board.machine(),
+                run.elapsed.as_secs_f64(),
+                run.hash
+            );
+            assert_eq!(run.hash, linux, "{} under qemu vs linux64", board.name());
+        }
     } else {
         skip(&format!("Cortex-M: no {}", missing.join(", no ")));
     }
