@@ -71,98 +71,26 @@ enum Expect {
 /// The functions these FMUs do not offer (FMI 3.0.2: Event Mode, clocks, Configuration Mode,
 /// derivatives and dependencies per capability flags false; Model Exchange and Scheduled
 /// Execution functions of an FMU that has neither interface).
-const NOT_OFFERED: &[&str] = &[
-    "fmi3EnterEventMode",
-    "fmi3GetClock",
-    "fmi3SetClock",
-    "fmi3GetNumberOfVariableDependencies",
-    "fmi3GetVariableDependencies",
-    "fmi3GetDirectionalDerivative",
-    "fmi3GetAdjointDerivative",
-    "fmi3EnterConfigurationMode",
-    "fmi3ExitConfigurationMode",
-    "fmi3GetIntervalDecimal",
-    "fmi3GetIntervalFraction",
-    "fmi3GetShiftDecimal",
-    "fmi3GetShiftFraction",
-    "fmi3SetIntervalDecimal",
-    "fmi3SetIntervalFraction",
-    "fmi3SetShiftDecimal",
-    "fmi3SetShiftFraction",
-    "fmi3EvaluateDiscreteStates",
-    "fmi3UpdateDiscreteStates",
-    "fmi3EnterContinuousTimeMode",
-    "fmi3CompletedIntegratorStep",
-    "fmi3SetTime",
-    "fmi3SetContinuousStates",
-    "fmi3GetContinuousStateDerivatives",
-    "fmi3GetEventIndicators",
-    "fmi3GetContinuousStates",
-    "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators",
-    "fmi3GetNumberOfContinuousStates",
-    "fmi3EnterStepMode",
-    "fmi3GetOutputDerivatives",
-    "fmi3ActivateModelPartition",
-];
+const NOT_OFFERED: [&str; 32] = header::concat(&[
+    &["fmi3EnterEventMode", "fmi3GetClock", "fmi3SetClock"],
+    header::DEPENDENCIES,
+    header::PARTIAL_DERIVATIVES,
+    header::CONFIGURATION_MODE,
+    header::CLOCK_TIMING,
+    &["fmi3EvaluateDiscreteStates", "fmi3UpdateDiscreteStates"],
+    header::MODEL_EXCHANGE,
+    &["fmi3EnterStepMode", "fmi3GetOutputDerivatives"],
+    header::SCHEDULED_EXECUTION,
+]);
 
 /// The Model Exchange functions (with fmi3EnterEventMode and fmi3UpdateDiscreteStates): not
 /// offered by the controller and the Probe, offered by the plant to its ME instances.
-const ME_FUNCTIONS: &[&str] = &[
-    "fmi3EnterEventMode",
-    "fmi3UpdateDiscreteStates",
-    "fmi3EnterContinuousTimeMode",
-    "fmi3CompletedIntegratorStep",
-    "fmi3SetTime",
-    "fmi3SetContinuousStates",
-    "fmi3GetContinuousStateDerivatives",
-    "fmi3GetEventIndicators",
-    "fmi3GetContinuousStates",
-    "fmi3GetNominalsOfContinuousStates",
-    "fmi3GetNumberOfEventIndicators",
-    "fmi3GetNumberOfContinuousStates",
-];
+const ME_FUNCTIONS: [&str; 12] = header::concat(&[
+    &["fmi3EnterEventMode", "fmi3UpdateDiscreteStates"],
+    header::MODEL_EXCHANGE,
+]);
 
-const GETTERS: &[&str] = &[
-    "fmi3GetFloat32",
-    "fmi3GetFloat64",
-    "fmi3GetInt8",
-    "fmi3GetUInt8",
-    "fmi3GetInt16",
-    "fmi3GetUInt16",
-    "fmi3GetInt32",
-    "fmi3GetUInt32",
-    "fmi3GetInt64",
-    "fmi3GetUInt64",
-    "fmi3GetBoolean",
-    "fmi3GetString",
-    "fmi3GetBinary",
-];
-
-const SETTERS: &[&str] = &[
-    "fmi3SetFloat32",
-    "fmi3SetFloat64",
-    "fmi3SetInt8",
-    "fmi3SetUInt8",
-    "fmi3SetInt16",
-    "fmi3SetUInt16",
-    "fmi3SetInt32",
-    "fmi3SetUInt32",
-    "fmi3SetInt64",
-    "fmi3SetUInt64",
-    "fmi3SetBoolean",
-    "fmi3SetString",
-    "fmi3SetBinary",
-];
-
-const STATE_FUNCTIONS: &[&str] = &[
-    "fmi3GetFMUState",
-    "fmi3SetFMUState",
-    "fmi3FreeFMUState",
-    "fmi3SerializedFMUStateSize",
-    "fmi3SerializeFMUState",
-    "fmi3DeserializeFMUState",
-];
+use header::{GETTERS, SETTERS, STATE_FUNCTIONS};
 
 /// The standard's answer for `name` in `st` (instance functions only).
 fn standard(name: &str, st: St) -> Expect {
@@ -454,22 +382,9 @@ fn drive(fmu: &Fmu3, st: St) -> (Inst3<'_>, *mut c_void) {
 
 /// Every function of the list in every state of `states`.
 fn matrix<M: Model>(fmu: &Fmu3, states: &[St]) {
-    let names = hoverload::fmi3::FUNCTION_NAMES;
-    assert_eq!(
-        names.len(),
-        75,
-        "fmi3Functions.h (FMI 3.0.2) declares 75 functions"
-    );
     let mut checked = 0;
-    for &name in names {
-        if matches!(
-            name,
-            "fmi3GetVersion"
-                | "fmi3InstantiateModelExchange"
-                | "fmi3InstantiateCoSimulation"
-                | "fmi3InstantiateScheduledExecution"
-                | "fmi3FreeInstance"
-        ) {
+    for name in header::HEADER {
+        if name == "fmi3GetVersion" || header::INSTANTIATION.contains(&name) {
             continue; // no instance: `functions_without_an_instance`
         }
         for &st in states {
@@ -559,28 +474,6 @@ fn after_error<M: Model>(inst: &Inst3<'_>, good: *mut c_void, st: St, label: &st
     assert_eq!(inst.do_step(0.0, 1e-3).0, OK, "{label}: a run after reset");
 }
 
-fn controller() -> Fmu3 {
-    Fmu3::load(
-        "AltitudeController",
-        AltitudeController::INFO.guid,
-        CONTROLLER_LIB,
-        "altitude-controller-fmu3",
-    )
-}
-
-fn plant() -> Fmu3 {
-    Fmu3::load(
-        "QuadrotorPlant",
-        QuadrotorPlant::INFO.guid,
-        PLANT_LIB,
-        "quadrotor-plant-fmu3",
-    )
-}
-
-fn probe() -> Fmu3 {
-    Fmu3::load("Probe", Probe::INFO.guid, PROBE_LIB, "probe-fmu3")
-}
-
 const LIVE: [St; 5] = [
     St::Instantiated,
     St::InitializationMode,
@@ -591,17 +484,17 @@ const LIVE: [St; 5] = [
 
 #[test]
 fn call_sequence_matrix_controller() {
-    matrix::<AltitudeController>(&controller(), &LIVE);
+    matrix::<AltitudeController>(controller(), &LIVE);
 }
 
 #[test]
 fn call_sequence_matrix_plant() {
-    matrix::<QuadrotorPlant>(&plant(), &LIVE);
+    matrix::<QuadrotorPlant>(plant(), &LIVE);
 }
 
 #[test]
 fn call_sequence_matrix_probe_with_fatal() {
-    matrix::<Probe>(&probe(), &STATES);
+    matrix::<Probe>(probe(), &STATES);
 }
 
 /// The plant: fmi3InstantiateScheduledExecution still refuses (Co-Simulation and Model Exchange).
@@ -633,7 +526,7 @@ fn continue_with_se(fmu: &Fmu3, log: &LogBuf, env: *mut c_void, token: &std::ffi
 #[test]
 fn functions_without_an_instance() {
     for fmu in [controller(), plant(), probe()] {
-        for name in hoverload::fmi3::FUNCTION_NAMES {
+        for name in header::HEADER {
             assert!(fmu.has(name), "{} does not export {name}", fmu.name);
         }
         let v: VersionFn = fmu.sym("fmi3GetVersion");
@@ -660,7 +553,7 @@ fn functions_without_an_instance() {
                 let free: FreeFn = fmu.sym("fmi3FreeInstance");
                 free(c);
                 log.lock().unwrap().clear();
-                continue_with_se(&fmu, &log, env, &token);
+                continue_with_se(fmu, &log, env, &token);
                 continue;
             }
             assert!(c.is_null());

@@ -14,37 +14,8 @@ use abi3_support::*;
 use hoverload::core::{Model, time_value_reference};
 use hoverload::models::controller::AltitudeController as C;
 use hoverload::models::plant::QuadrotorPlant as P;
-use hoverload::models::probe::Probe;
 use std::ffi::{CString, c_void};
 use std::ptr;
-use std::sync::OnceLock;
-
-fn controller() -> &'static Fmu3 {
-    static F: OnceLock<Fmu3> = OnceLock::new();
-    F.get_or_init(|| {
-        Fmu3::load(
-            "AltitudeController",
-            C::INFO.guid,
-            CONTROLLER_LIB,
-            "altitude-controller-fmu3",
-        )
-    })
-}
-fn plant() -> &'static Fmu3 {
-    static F: OnceLock<Fmu3> = OnceLock::new();
-    F.get_or_init(|| {
-        Fmu3::load(
-            "QuadrotorPlant",
-            P::INFO.guid,
-            PLANT_LIB,
-            "quadrotor-plant-fmu3",
-        )
-    })
-}
-fn probe() -> &'static Fmu3 {
-    static F: OnceLock<Fmu3> = OnceLock::new();
-    F.get_or_init(|| Fmu3::load("Probe", Probe::INFO.guid, PROBE_LIB, "probe-fmu3"))
-}
 
 // ----- instantiation ----------------------------------------------------------------------
 
@@ -436,20 +407,28 @@ fn continue_s2(ctrl: &Inst3<'_>, plant: &Inst3<'_>, from: usize, to: usize) -> V
     (from..to).map(|k| s2::step(ctrl, plant, k)).collect()
 }
 
-#[test]
-fn fmu_states_round_trip_in_memory_and_as_bytes_into_another_instance() {
-    let (c, p) = (Inst3::new(controller()), Inst3::new(plant()));
-    s2::init(&c, &p);
-    continue_s2(&c, &p, 0, 300);
+/// The FMU states of a closed loop's controller and plant, taken together.
+type LoopStates = [*mut c_void; 2];
+
+fn take_states(ctrl: &Inst3<'_>, plant: &Inst3<'_>) -> LoopStates {
     let (mut cs, mut ps) = (ptr::null_mut(), ptr::null_mut());
-    assert_eq!(c.get_state(&mut cs), OK);
-    assert_eq!(p.get_state(&mut ps), OK);
-    let first = continue_s2(&c, &p, 300, 600);
-    // In memory: back to step 300, the same records bit for bit.
-    assert_eq!(c.set_state(cs), OK);
-    assert_eq!(p.set_state(ps), OK);
-    assert_eq!(continue_s2(&c, &p, 300, 600), first);
-    // As bytes, into fresh instances that never ran.
+    assert_eq!(ctrl.get_state(&mut cs), OK);
+    assert_eq!(plant.get_state(&mut ps), OK);
+    [cs, ps]
+}
+
+fn restore_states(ctrl: &Inst3<'_>, plant: &Inst3<'_>, [cs, ps]: LoopStates) {
+    assert_eq!(ctrl.set_state(cs), OK, "{}", ctrl.log_dump());
+    assert_eq!(plant.set_state(ps), OK, "{}", plant.log_dump());
+}
+
+/// Both states serialized and deserialized into a fresh controller and plant that never ran,
+/// and applied there: the new pair, its states and the controller's bytes.
+fn into_fresh_pair(
+    c: &Inst3<'_>,
+    p: &Inst3<'_>,
+    [cs, ps]: LoopStates,
+) -> (Inst3<'static>, Inst3<'static>, LoopStates, Vec<u8>) {
     let (s1, cb) = c.serialize(cs);
     let (s2_, pb) = p.serialize(ps);
     assert_eq!((s1, s2_), (OK, OK));
@@ -457,15 +436,34 @@ fn fmu_states_round_trip_in_memory_and_as_bytes_into_another_instance() {
     let (mut cs2, mut ps2) = (ptr::null_mut(), ptr::null_mut());
     assert_eq!(c2.deserialize(&cb, &mut cs2), OK, "{}", c2.log_dump());
     assert_eq!(p2.deserialize(&pb, &mut ps2), OK, "{}", p2.log_dump());
-    assert_eq!(c2.set_state(cs2), OK);
-    assert_eq!(p2.set_state(ps2), OK);
-    assert_eq!(continue_s2(&c2, &p2, 300, 600), first);
-    // Serialize is deterministic: the re-serialized bytes are the same.
-    assert_eq!(c2.serialize(cs2).1, cb);
-    for (i, mut s) in [(&c, cs), (&p, ps), (&c2, cs2), (&p2, ps2)] {
+    restore_states(&c2, &p2, [cs2, ps2]);
+    (c2, p2, [cs2, ps2], cb)
+}
+
+fn free_states(ctrl: &Inst3<'_>, plant: &Inst3<'_>, [cs, ps]: LoopStates) {
+    for (i, mut s) in [(ctrl, cs), (plant, ps)] {
         assert_eq!(i.free_state(&mut s), OK);
         assert!(s.is_null());
     }
+}
+
+#[test]
+fn fmu_states_round_trip_in_memory_and_as_bytes_into_another_instance() {
+    let (c, p) = (Inst3::new(controller()), Inst3::new(plant()));
+    s2::init(&c, &p);
+    continue_s2(&c, &p, 0, 300);
+    let states = take_states(&c, &p);
+    let first = continue_s2(&c, &p, 300, 600);
+    // In memory: back to step 300, the same records bit for bit.
+    restore_states(&c, &p, states);
+    assert_eq!(continue_s2(&c, &p, 300, 600), first);
+    // As bytes, into fresh instances that never ran.
+    let (c2, p2, states2, cb) = into_fresh_pair(&c, &p, states);
+    assert_eq!(continue_s2(&c2, &p2, 300, 600), first);
+    // Serialize is deterministic: the re-serialized bytes are the same.
+    assert_eq!(c2.serialize(states2[0]).1, cb);
+    free_states(&c, &p, states);
+    free_states(&c2, &p2, states2);
 }
 
 /// The observer's state (SPEC 2.i: x, P, a_prev, h_prev, sampled) mid-flight under E1's RTK
@@ -485,9 +483,7 @@ fn observer_state_round_trips_mid_flight_under_noise() {
         let (c, p) = (Inst3::new(controller()), Inst3::new(plant()));
         s2::init_law(&c, &p, law);
         noisy(&c, &p, 0, 1234);
-        let (mut cs, mut ps) = (ptr::null_mut(), ptr::null_mut());
-        assert_eq!(c.get_state(&mut cs), OK);
-        assert_eq!(p.get_state(&mut ps), OK);
+        let states = take_states(&c, &p);
         let first = noisy(&c, &p, 1234, 1734);
         // The observer is on (default) and filtering: z_hat differs from the noisy z it was given.
         let z_hat = f64::from_bits(first[0][5]);
@@ -495,23 +491,17 @@ fn observer_state_round_trips_mid_flight_under_noise() {
             z_hat.is_finite() && (z_hat - 5.0).abs() < 0.01,
             "law {law}: {z_hat}"
         );
-        assert_eq!(c.set_state(cs), OK);
-        assert_eq!(p.set_state(ps), OK);
+        restore_states(&c, &p, states);
         assert_eq!(noisy(&c, &p, 1234, 1734), first, "law {law}: in memory");
-        let (s1, cb) = c.serialize(cs);
-        let (s2_, pb) = p.serialize(ps);
-        assert_eq!((s1, s2_), (OK, OK));
-        let (c2, p2) = (Inst3::new(controller()), Inst3::new(plant()));
-        let (mut cs2, mut ps2) = (ptr::null_mut(), ptr::null_mut());
-        assert_eq!(c2.deserialize(&cb, &mut cs2), OK, "{}", c2.log_dump());
-        assert_eq!(p2.deserialize(&pb, &mut ps2), OK, "{}", p2.log_dump());
-        assert_eq!(c2.set_state(cs2), OK);
-        assert_eq!(p2.set_state(ps2), OK);
+        let (c2, p2, states2, cb) = into_fresh_pair(&c, &p, states);
         assert_eq!(noisy(&c2, &p2, 1234, 1734), first, "law {law}: from bytes");
-        assert_eq!(c2.serialize(cs2).1, cb, "law {law}: bytes round trip");
+        assert_eq!(
+            c2.serialize(states2[0]).1,
+            cb,
+            "law {law}: bytes round trip"
+        );
         // Switched off and on at the restored point, the filter restarts: another flight.
-        assert_eq!(c2.set_state(cs2), OK);
-        assert_eq!(p2.set_state(ps2), OK);
+        restore_states(&c2, &p2, states2);
         let obs = vr_of::<C>("observer");
         assert_eq!(c2.set_i64(&[obs], &[2]), OK);
         noisy(&c2, &p2, 1234, 1235);
@@ -522,9 +512,8 @@ fn observer_state_round_trips_mid_flight_under_noise() {
             first[1..],
             "law {law}: the restart changes the flight"
         );
-        for (i, mut s) in [(&c, cs), (&p, ps), (&c2, cs2), (&p2, ps2)] {
-            assert_eq!(i.free_state(&mut s), OK);
-        }
+        free_states(&c, &p, states);
+        free_states(&c2, &p2, states2);
     }
 }
 

@@ -70,19 +70,6 @@ enum Inst {
     Three(abi3_support::Inst3<'static>),
 }
 
-fn fmu3() -> &'static abi3_support::Fmu3 {
-    use std::sync::OnceLock;
-    static F: OnceLock<abi3_support::Fmu3> = OnceLock::new();
-    F.get_or_init(|| {
-        abi3_support::Fmu3::load(
-            "QuadrotorPlant",
-            QuadrotorPlant::INFO.guid,
-            abi3_support::PLANT_LIB,
-            "quadrotor-plant-fmu3",
-        )
-    })
-}
-
 fn lib2() -> &'static libloading::Library {
     use std::sync::OnceLock;
     static L: OnceLock<libloading::Library> = OnceLock::new();
@@ -111,7 +98,8 @@ impl Inst {
                 Inst::Two(i)
             }
             V::Three => {
-                let f: abi3_support::InstantiateMeFn = fmu3().sym("fmi3InstantiateModelExchange");
+                let f: abi3_support::InstantiateMeFn =
+                    abi3_support::plant().sym("fmi3InstantiateModelExchange");
                 let log: Box<abi3_support::LogBuf> = Box::default();
                 let (name, token) = (
                     CString::new("me").unwrap(),
@@ -131,7 +119,7 @@ impl Inst {
                 };
                 assert!(!c.is_null(), "fmi3InstantiateModelExchange failed");
                 Inst::Three(abi3_support::Inst3 {
-                    fmu: fmu3(),
+                    fmu: abi3_support::plant(),
                     c,
                     log,
                 })
@@ -161,7 +149,7 @@ impl Inst {
                 // SAFETY: the caller names the header's signature.
                 *unsafe { lib2().get::<T>(&n) }.unwrap_or_else(|e| panic!("{name}: {e}"))
             }
-            Inst::Three(_) => fmu3().sym(name),
+            Inst::Three(_) => abi3_support::plant().sym(name),
         }
     }
 
@@ -344,7 +332,7 @@ impl Inst {
 impl Drop for Inst {
     fn drop(&mut self) {
         if let Inst::Three(i) = self {
-            let f: abi3_support::FreeFn = fmu3().sym("fmi3FreeInstance");
+            let f: abi3_support::FreeFn = abi3_support::plant().sym("fmi3FreeInstance");
             // SAFETY: a live instance, not used again.
             unsafe { f(i.c) };
             i.c = ptr::null_mut();
@@ -550,7 +538,7 @@ fn the_interfaces_refuse_each_others_functions() {
         // A CS instance in Initialization Mode and Terminated (states both interfaces have).
         let cs = match v {
             V::Two => Inst::Two(abi_support::plant().instantiate("cs", QuadrotorPlant::INFO.guid)),
-            V::Three => Inst::Three(abi3_support::Inst3::new(fmu3())),
+            V::Three => Inst::Three(abi3_support::Inst3::new(abi3_support::plant())),
         };
         assert_eq!(cs.enter_init(), OK);
         let (s, _) = cs.array("GetContinuousStates", NX);
@@ -729,7 +717,7 @@ fn fmu_state_round_trip_in_model_exchange() {
         // A CS instance refuses the ME state.
         let cs = match v {
             V::Two => Inst::Two(abi_support::plant().instantiate("cs", QuadrotorPlant::INFO.guid)),
-            V::Three => Inst::Three(abi3_support::Inst3::new(fmu3())),
+            V::Three => Inst::Three(abi3_support::Inst3::new(abi3_support::plant())),
         };
         assert_eq!(cs.set_state(st), ERROR);
         assert!(
@@ -832,7 +820,7 @@ fn cs_integrates_what_me_exposes() {
     for v in [V::Two, V::Three] {
         let cs = match v {
             V::Two => Inst::Two(abi_support::plant().instantiate("cs", QuadrotorPlant::INFO.guid)),
-            V::Three => Inst::Three(abi3_support::Inst3::new(fmu3())),
+            V::Three => Inst::Three(abi3_support::Inst3::new(abi3_support::plant())),
         };
         let me = Inst::new(v);
         for i in [&cs, &me] {

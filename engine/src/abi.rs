@@ -155,6 +155,17 @@ unsafe extern "C" fn fmi3_logger(
 
 type Comp = *mut c_void;
 type Vr = *const u32;
+/// A function of the instance alone (`fmi2Terminate`, `fmi3Reset`, ...).
+type UnitFn = unsafe extern "C" fn(Comp) -> c_int;
+
+/// The functions whose C signature is the same in FMI 2.0 and 3.0 (only the prefix differs),
+/// looked up once per binary and called without a version match.
+struct CommonFns {
+    exit_initialization_mode: UnitFn,
+    terminate: UnitFn,
+    reset: UnitFn,
+    free_instance: unsafe extern "C" fn(Comp),
+}
 
 struct Fmi2Fns {
     instantiate: unsafe extern "C" fn(
@@ -169,10 +180,6 @@ struct Fmi2Fns {
     set_debug_logging: unsafe extern "C" fn(Comp, c_int, usize, *const *const c_char) -> c_int,
     setup_experiment: unsafe extern "C" fn(Comp, c_int, f64, f64, c_int, f64) -> c_int,
     enter_initialization_mode: unsafe extern "C" fn(Comp) -> c_int,
-    exit_initialization_mode: unsafe extern "C" fn(Comp) -> c_int,
-    terminate: unsafe extern "C" fn(Comp) -> c_int,
-    reset: unsafe extern "C" fn(Comp) -> c_int,
-    free_instance: unsafe extern "C" fn(Comp),
     set_real: unsafe extern "C" fn(Comp, Vr, usize, *const f64) -> c_int,
     get_real: unsafe extern "C" fn(Comp, Vr, usize, *mut f64) -> c_int,
     set_integer: unsafe extern "C" fn(Comp, Vr, usize, *const c_int) -> c_int,
@@ -201,10 +208,6 @@ struct Fmi3Fns {
     ) -> Comp,
     set_debug_logging: unsafe extern "C" fn(Comp, bool, usize, *const *const c_char) -> c_int,
     enter_initialization_mode: unsafe extern "C" fn(Comp, bool, f64, f64, bool, f64) -> c_int,
-    exit_initialization_mode: unsafe extern "C" fn(Comp) -> c_int,
-    terminate: unsafe extern "C" fn(Comp) -> c_int,
-    reset: unsafe extern "C" fn(Comp) -> c_int,
-    free_instance: unsafe extern "C" fn(Comp),
     set_float64: unsafe extern "C" fn(Comp, Vr, usize, *const f64, usize) -> c_int,
     get_float64: unsafe extern "C" fn(Comp, Vr, usize, *mut f64, usize) -> c_int,
     set_int32: unsafe extern "C" fn(Comp, Vr, usize, *const i32, usize) -> c_int,
@@ -232,6 +235,7 @@ enum Fns {
 
 /// A loaded FMU binary and its Co-Simulation functions.
 pub struct Library {
+    common: CommonFns,
     fns: Fns,
     // Last: the function pointers above point into it.
     _lib: libloading::Library,
@@ -254,6 +258,18 @@ macro_rules! symbols {
     }};
 }
 
+/// [`CommonFns`] of the version `$prefix` ("fmi2", "fmi3").
+macro_rules! common_symbols {
+    ($lib:expr, $prefix:literal) => {
+        symbols!($lib, $prefix, CommonFns {
+            exit_initialization_mode = "ExitInitializationMode",
+            terminate = "Terminate",
+            reset = "Reset",
+            free_instance = "FreeInstance",
+        })
+    };
+}
+
 impl Library {
     /// Load the binary at `path` (FMI `version`) and look up its Co-Simulation functions.
     pub fn load(path: &Path, version: Version) -> Result<Library, String> {
@@ -261,43 +277,45 @@ impl Library {
         // loaded by an importer in its process.
         let lib = unsafe { libloading::Library::new(path) }
             .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        let fns = match version {
-            Version::V2 => Fns::V2(symbols!(lib, "fmi2", Fmi2Fns {
-                instantiate = "Instantiate",
-                set_debug_logging = "SetDebugLogging",
-                setup_experiment = "SetupExperiment",
-                enter_initialization_mode = "EnterInitializationMode",
-                exit_initialization_mode = "ExitInitializationMode",
-                terminate = "Terminate",
-                reset = "Reset",
-                free_instance = "FreeInstance",
-                set_real = "SetReal",
-                get_real = "GetReal",
-                set_integer = "SetInteger",
-                set_boolean = "SetBoolean",
-                get_boolean = "GetBoolean",
-                set_string = "SetString",
-                do_step = "DoStep",
-            })),
-            Version::V3 => Fns::V3(symbols!(lib, "fmi3", Fmi3Fns {
-                instantiate = "InstantiateCoSimulation",
-                set_debug_logging = "SetDebugLogging",
-                enter_initialization_mode = "EnterInitializationMode",
-                exit_initialization_mode = "ExitInitializationMode",
-                terminate = "Terminate",
-                reset = "Reset",
-                free_instance = "FreeInstance",
-                set_float64 = "SetFloat64",
-                get_float64 = "GetFloat64",
-                set_int32 = "SetInt32",
-                set_int64 = "SetInt64",
-                set_boolean = "SetBoolean",
-                get_boolean = "GetBoolean",
-                set_string = "SetString",
-                do_step = "DoStep",
-            })),
+        let (common, fns) = match version {
+            Version::V2 => (
+                common_symbols!(lib, "fmi2"),
+                Fns::V2(symbols!(lib, "fmi2", Fmi2Fns {
+                    instantiate = "Instantiate",
+                    set_debug_logging = "SetDebugLogging",
+                    setup_experiment = "SetupExperiment",
+                    enter_initialization_mode = "EnterInitializationMode",
+                    set_real = "SetReal",
+                    get_real = "GetReal",
+                    set_integer = "SetInteger",
+                    set_boolean = "SetBoolean",
+                    get_boolean = "GetBoolean",
+                    set_string = "SetString",
+                    do_step = "DoStep",
+                })),
+            ),
+            Version::V3 => (
+                common_symbols!(lib, "fmi3"),
+                Fns::V3(symbols!(lib, "fmi3", Fmi3Fns {
+                    instantiate = "InstantiateCoSimulation",
+                    set_debug_logging = "SetDebugLogging",
+                    enter_initialization_mode = "EnterInitializationMode",
+                    set_float64 = "SetFloat64",
+                    get_float64 = "GetFloat64",
+                    set_int32 = "SetInt32",
+                    set_int64 = "SetInt64",
+                    set_boolean = "SetBoolean",
+                    get_boolean = "GetBoolean",
+                    set_string = "SetString",
+                    do_step = "DoStep",
+                })),
+            ),
         };
-        Ok(Library { fns, _lib: lib })
+        Ok(Library {
+            common,
+            fns,
+            _lib: lib,
+        })
     }
 
     /// The FMI version of the functions loaded.
@@ -495,49 +513,34 @@ impl Instance {
         Ok(())
     }
 
+    /// A [`CommonFns`] function `pick` chooses, on the instance.
+    fn call_common(&mut self, pick: fn(&CommonFns) -> UnitFn) -> i32 {
+        let Ok(c) = self.comp() else { return 4 };
+        // SAFETY: a live instance, the function's only argument.
+        unsafe { pick(&self.lib.common)(c) }
+    }
+
     /// `fmi2ExitInitializationMode` / `fmi3ExitInitializationMode`.
     pub fn exit_initialization(&mut self) -> i32 {
-        let Ok(c) = self.comp() else { return 4 };
-        match &self.lib.fns {
-            // SAFETY: a live instance.
-            Fns::V2(f) => unsafe { (f.exit_initialization_mode)(c) },
-            // SAFETY: a live instance.
-            Fns::V3(f) => unsafe { (f.exit_initialization_mode)(c) },
-        }
+        self.call_common(|f| f.exit_initialization_mode)
     }
 
     /// `fmi2Reset` / `fmi3Reset`.
     pub fn reset(&mut self) -> i32 {
-        let Ok(c) = self.comp() else { return 4 };
-        match &self.lib.fns {
-            // SAFETY: a live instance.
-            Fns::V2(f) => unsafe { (f.reset)(c) },
-            // SAFETY: a live instance.
-            Fns::V3(f) => unsafe { (f.reset)(c) },
-        }
+        self.call_common(|f| f.reset)
     }
 
     /// `fmi2Terminate` / `fmi3Terminate`.
     pub fn terminate(&mut self) -> i32 {
-        let Ok(c) = self.comp() else { return 4 };
-        match &self.lib.fns {
-            // SAFETY: a live instance.
-            Fns::V2(f) => unsafe { (f.terminate)(c) },
-            // SAFETY: a live instance.
-            Fns::V3(f) => unsafe { (f.terminate)(c) },
-        }
+        self.call_common(|f| f.terminate)
     }
 
     /// `fmi2FreeInstance` / `fmi3FreeInstance` (nothing when there is no instance).
     pub fn free_instance(&mut self) {
         let Ok(c) = self.comp() else { return };
         self.component = std::ptr::null_mut();
-        match &self.lib.fns {
-            // SAFETY: a live instance, freed once (the pointer is cleared above).
-            Fns::V2(f) => unsafe { (f.free_instance)(c) },
-            // SAFETY: as above.
-            Fns::V3(f) => unsafe { (f.free_instance)(c) },
-        }
+        // SAFETY: a live instance, freed once (the pointer is cleared above).
+        unsafe { (self.lib.common.free_instance)(c) }
     }
 
     /// `fmi2SetReal` / `fmi3SetFloat64` of `values` at `vrs` (equal lengths).

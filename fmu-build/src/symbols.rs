@@ -119,94 +119,16 @@ pub fn check_exports_besides(
     }
 }
 
+/// The transcription of `fmi3Functions.h` the C-ABI tests share (its sections there).
+#[cfg(test)]
+#[path = "../../tests/abi3_support/header.rs"]
+mod fmi3_header;
+
 #[cfg(test)]
 mod tests {
-    /// An independent transcription of the header. An FMI 3.0 binary exports all of them,
-    /// whichever interfaces it offers (those it does not offer answer `fmi3Error`).
-    /// The 75 functions `fmi3Functions.h` (FMI 3.0.2) declares, in its order: the common ones,
-    /// Model Exchange, Co-Simulation and Scheduled Execution. An FMI 3.0 binary exports all of them,
-    /// whichever interfaces it offers (those it does not offer answer `fmi3Error`).
-    const HEADER: [&str; 75] = [
-        "fmi3GetVersion",
-        "fmi3SetDebugLogging",
-        "fmi3InstantiateModelExchange",
-        "fmi3InstantiateCoSimulation",
-        "fmi3InstantiateScheduledExecution",
-        "fmi3FreeInstance",
-        "fmi3EnterInitializationMode",
-        "fmi3ExitInitializationMode",
-        "fmi3EnterEventMode",
-        "fmi3Terminate",
-        "fmi3Reset",
-        "fmi3GetFloat32",
-        "fmi3GetFloat64",
-        "fmi3GetInt8",
-        "fmi3GetUInt8",
-        "fmi3GetInt16",
-        "fmi3GetUInt16",
-        "fmi3GetInt32",
-        "fmi3GetUInt32",
-        "fmi3GetInt64",
-        "fmi3GetUInt64",
-        "fmi3GetBoolean",
-        "fmi3GetString",
-        "fmi3GetBinary",
-        "fmi3GetClock",
-        "fmi3SetFloat32",
-        "fmi3SetFloat64",
-        "fmi3SetInt8",
-        "fmi3SetUInt8",
-        "fmi3SetInt16",
-        "fmi3SetUInt16",
-        "fmi3SetInt32",
-        "fmi3SetUInt32",
-        "fmi3SetInt64",
-        "fmi3SetUInt64",
-        "fmi3SetBoolean",
-        "fmi3SetString",
-        "fmi3SetBinary",
-        "fmi3SetClock",
-        "fmi3GetNumberOfVariableDependencies",
-        "fmi3GetVariableDependencies",
-        "fmi3GetFMUState",
-        "fmi3SetFMUState",
-        "fmi3FreeFMUState",
-        "fmi3SerializedFMUStateSize",
-        "fmi3SerializeFMUState",
-        "fmi3DeserializeFMUState",
-        "fmi3GetDirectionalDerivative",
-        "fmi3GetAdjointDerivative",
-        "fmi3EnterConfigurationMode",
-        "fmi3ExitConfigurationMode",
-        "fmi3GetIntervalDecimal",
-        "fmi3GetIntervalFraction",
-        "fmi3GetShiftDecimal",
-        "fmi3GetShiftFraction",
-        "fmi3SetIntervalDecimal",
-        "fmi3SetIntervalFraction",
-        "fmi3SetShiftDecimal",
-        "fmi3SetShiftFraction",
-        "fmi3EvaluateDiscreteStates",
-        "fmi3UpdateDiscreteStates",
-        "fmi3EnterContinuousTimeMode",
-        "fmi3CompletedIntegratorStep",
-        "fmi3SetTime",
-        "fmi3SetContinuousStates",
-        "fmi3GetContinuousStateDerivatives",
-        "fmi3GetEventIndicators",
-        "fmi3GetContinuousStates",
-        "fmi3GetNominalsOfContinuousStates",
-        "fmi3GetNumberOfEventIndicators",
-        "fmi3GetNumberOfContinuousStates",
-        "fmi3EnterStepMode",
-        "fmi3GetOutputDerivatives",
-        "fmi3DoStep",
-        "fmi3ActivateModelPartition",
-    ];
-
     #[test]
     fn the_layers_fmi3_list_is_the_header() {
-        assert_eq!(super::FMI3_FUNCTIONS, &HEADER[..]);
+        assert_eq!(super::FMI3_FUNCTIONS, &super::fmi3_header::HEADER[..]);
     }
 
     /// An independent transcription of the Model Exchange part of `fmi2Functions.h` (FMI 2.0.5).

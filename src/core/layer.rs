@@ -539,6 +539,13 @@ pub struct MeArray {
     pub count: &'static str,
 }
 
+impl MeArray {
+    /// The array argument `array` whose length argument is `count`.
+    pub const fn new(array: &'static str, count: &'static str) -> Self {
+        MeArray { array, count }
+    }
+}
+
 /// The four ME functions that fill an array of doubles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MeGet {

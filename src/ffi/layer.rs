@@ -6,7 +6,7 @@
 //! C types, its logger, its instantiate function and one line per function.
 
 use crate::core::layer::{CallResult, Layer, LayerInstance, MeArray, MeGet};
-use crate::core::model_exchange::ModelExchange;
+use crate::core::model_exchange::{EventUpdate, ModelExchange};
 use crate::core::{Category, LogSink, Model, Status};
 use crate::ffi::{self, Handle, HandleKind, StateBox, boundary};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
@@ -33,6 +33,24 @@ pub trait CLayer: Layer {
     const FREE_FMU_STATE: Self::Func;
     const SERIALIZED_FMU_STATE_SIZE: Self::Func;
     const SERIALIZE_FMU_STATE: Self::Func;
+    /// The ME array arguments (name and length argument) of `SetContinuousStates` /
+    /// `GetContinuousStates`, the derivatives, the nominals and the event indicators.
+    const ME_STATES: MeArray;
+    const ME_DERIVATIVES: MeArray;
+    const ME_NOMINALS: MeArray;
+    const ME_INDICATORS: MeArray;
+    /// The refusal of `NewDiscreteStates` / `UpdateDiscreteStates` with a NULL output.
+    const EVENT_OUTPUT_NULL: &'static str;
+}
+
+/// The names of the array `what` reads.
+const fn me_names<L: CLayer>(what: MeGet) -> MeArray {
+    match what {
+        MeGet::ContinuousStates => L::ME_STATES,
+        MeGet::Derivatives => L::ME_DERIVATIVES,
+        MeGet::Nominals => L::ME_NOMINALS,
+        MeGet::EventIndicators => L::ME_INDICATORS,
+    }
 }
 
 /// The instance behind a handle.
@@ -588,6 +606,56 @@ pub unsafe fn deserialize_fmu_state<M: Model, L: CLayer>(
 
 // ----- Model Exchange ----------------------------------------------------------------------------
 
+/// `EnterEventMode`.
+///
+/// SAFETY: `c` as in [`entry`].
+pub unsafe fn enter_event_mode<M: ModelExchange, L: CLayer>(c: *mut c_void) -> c_int {
+    unsafe { entry::<M, L>(c, L::ENTER_EVENT_MODE, |s| s.inst.enter_event_mode()) }
+}
+
+/// `EnterContinuousTimeMode`.
+///
+/// SAFETY: `c` as in [`entry`].
+pub unsafe fn enter_continuous_time_mode<M: ModelExchange, L: CLayer>(c: *mut c_void) -> c_int {
+    unsafe {
+        entry::<M, L>(c, L::ENTER_CONTINUOUS_TIME_MODE, |s| {
+            s.inst.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// `SetTime`.
+///
+/// SAFETY: `c` as in [`entry`].
+pub unsafe fn set_time<M: ModelExchange, L: CLayer>(c: *mut c_void, time: f64) -> c_int {
+    unsafe { entry::<M, L>(c, L::SET_TIME, |s| s.inst.set_time(time)) }
+}
+
+/// `NewDiscreteStates` / `UpdateDiscreteStates`: the state check, a NULL output refused
+/// (`any_null`: the version's output pointers, one or six, tested by its caller), then the
+/// update, whose [`EventUpdate`] `write` stores on success.
+///
+/// SAFETY: `c` as in [`entry`]; `write` upholds the contracts of the pointers it writes.
+pub unsafe fn update_discrete_states<M: ModelExchange, L: CLayer>(
+    c: *mut c_void,
+    any_null: bool,
+    write: impl FnOnce(&EventUpdate),
+) -> c_int {
+    let func = L::UPDATE_DISCRETE_STATES;
+    unsafe {
+        entry::<M, L>(c, func, |s| {
+            s.inst.check(func)?;
+            if any_null {
+                let why = L::EVENT_OUTPUT_NULL;
+                return s.inst.fail(func, Status::Error, format_args!("{why}"));
+            }
+            let (status, u) = s.inst.update_discrete_states()?;
+            write(&u);
+            Ok(status)
+        })
+    }
+}
+
 /// An ME function that reads an array of doubles (the states, the derivatives, the event
 /// indicators, the nominals): the state check, the array as a slice (NULL with a non-zero
 /// length refused), then `get` (which checks the length against the model's).
@@ -598,9 +666,9 @@ pub unsafe fn me_getter<M: ModelExchange, L: CLayer>(
     what: MeGet,
     values: *mut f64,
     n: usize,
-    names: MeArray,
 ) -> c_int {
     let func = LayerInstance::<M, L>::me_get_func(what);
+    let names = me_names::<L>(what);
     unsafe {
         entry::<M, L>(c, func, |s| {
             s.inst.check(func)?;
@@ -621,9 +689,9 @@ pub unsafe fn set_continuous_states<M: ModelExchange, L: CLayer>(
     c: *mut c_void,
     values: *const f64,
     n: usize,
-    names: MeArray,
 ) -> c_int {
     let func = L::SET_CONTINUOUS_STATES;
+    let names = L::ME_STATES;
     unsafe {
         entry::<M, L>(c, func, |s| {
             s.inst.check(func)?;

@@ -121,6 +121,11 @@ impl CLayer for Fmi2 {
     const FREE_FMU_STATE: Func = Func::FreeFMUstate;
     const SERIALIZED_FMU_STATE_SIZE: Func = Func::SerializedFMUstateSize;
     const SERIALIZE_FMU_STATE: Func = Func::SerializeFMUstate;
+    const ME_STATES: MeArray = MeArray::new("x[]", "nx");
+    const ME_DERIVATIVES: MeArray = MeArray::new("derivatives[]", "nx");
+    const ME_NOMINALS: MeArray = MeArray::new("x_nominal[]", "nx");
+    const ME_INDICATORS: MeArray = MeArray::new("eventIndicators[]", "ni");
+    const EVENT_OUTPUT_NULL: &'static str = "fmi2EventInfo* is NULL";
 }
 
 /// The instance behind an `fmi2Component`.
@@ -666,34 +671,14 @@ pub unsafe fn get_string_status<M: Model>(
 }
 
 // ----- Model Exchange ------------------------------------------------------------------------------
-
-const X: MeArray = MeArray {
-    array: "x[]",
-    count: "nx",
-};
-const DX: MeArray = MeArray {
-    array: "derivatives[]",
-    count: "nx",
-};
-const X_NOMINAL: MeArray = MeArray {
-    array: "x_nominal[]",
-    count: "nx",
-};
-const Z: MeArray = MeArray {
-    array: "eventIndicators[]",
-    count: "ni",
-};
+// One line each over [`layer`]'s ME functions (FMI 2.0's array names in its [`CLayer`]).
 
 pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
-    unsafe { layer::entry::<M, Fmi2>(c, Func::EnterEventMode, |s| s.inst.enter_event_mode()) }
+    unsafe { layer::enter_event_mode::<M, Fmi2>(c) }
 }
 
 pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        layer::entry::<M, Fmi2>(c, Func::EnterContinuousTimeMode, |s| {
-            s.inst.enter_continuous_time_mode()
-        })
-    }
+    unsafe { layer::enter_continuous_time_mode::<M, Fmi2>(c) }
 }
 
 /// `fmi2NewDiscreteStates`: the event info written on success (NULL refused first).
@@ -701,16 +686,8 @@ pub unsafe fn new_discrete_states<M: ModelExchange>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
 ) -> fmi2Status {
-    const F: Func = Func::NewDiscreteStates;
     unsafe {
-        layer::entry::<M, Fmi2>(c, F, |s| {
-            s.inst.check(F)?;
-            if info.is_null() {
-                return s
-                    .inst
-                    .fail(F, Status::Error, format_args!("fmi2EventInfo* is NULL"));
-            }
-            let (status, u) = s.inst.update_discrete_states()?;
+        layer::update_discrete_states::<M, Fmi2>(c, info.is_null(), |u| {
             *info = fmi2EventInfo {
                 new_discrete_states_needed: u.discrete_states_need_update.into(),
                 terminate_simulation: u.terminate_simulation.into(),
@@ -718,8 +695,7 @@ pub unsafe fn new_discrete_states<M: ModelExchange>(
                 values_of_continuous_states_changed: u.values_changed.into(),
                 next_event_time_defined: u.next_event_time.is_some().into(),
                 next_event_time: u.next_event_time.unwrap_or(0.0),
-            };
-            Ok(status)
+            }
         })
     }
 }
@@ -734,7 +710,7 @@ pub unsafe fn completed_integrator_step<M: ModelExchange>(
 }
 
 pub unsafe fn set_time<M: ModelExchange>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    unsafe { layer::entry::<M, Fmi2>(c, Func::SetTime, |s| s.inst.set_time(time)) }
+    unsafe { layer::set_time::<M, Fmi2>(c, time) }
 }
 
 pub unsafe fn set_continuous_states<M: ModelExchange>(
@@ -742,27 +718,24 @@ pub unsafe fn set_continuous_states<M: ModelExchange>(
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    unsafe { layer::set_continuous_states::<M, Fmi2>(c, x, nx, X) }
+    unsafe { layer::set_continuous_states::<M, Fmi2>(c, x, nx) }
 }
 
-/// `me_getter!(name(array, count) = What, NAMES)`: an ME array getter, one line over
+/// `me_getter!(name(array, count) = What)`: an ME array getter, one line over
 /// [`layer::me_getter`].
 macro_rules! me_getter {
-    ($name:ident($a:ident, $n:ident) = $what:ident, $names:expr) => {
+    ($name:ident($a:ident, $n:ident) = $what:ident) => {
         pub unsafe fn $name<M: ModelExchange>(
             c: fmi2Component,
             $a: *mut fmi2Real,
             $n: usize,
         ) -> fmi2Status {
-            unsafe { layer::me_getter::<M, Fmi2>(c, MeGet::$what, $a, $n, $names) }
+            unsafe { layer::me_getter::<M, Fmi2>(c, MeGet::$what, $a, $n) }
         }
     };
 }
 
-me_getter!(get_derivatives(dx, nx) = Derivatives, DX);
-me_getter!(get_event_indicators(z, ni) = EventIndicators, Z);
-me_getter!(get_continuous_states(x, nx) = ContinuousStates, X);
-me_getter!(
-    get_nominals_of_continuous_states(x_nominal, nx) = Nominals,
-    X_NOMINAL
-);
+me_getter!(get_derivatives(dx, nx) = Derivatives);
+me_getter!(get_event_indicators(z, ni) = EventIndicators);
+me_getter!(get_continuous_states(x, nx) = ContinuousStates);
+me_getter!(get_nominals_of_continuous_states(x_nominal, nx) = Nominals);

@@ -115,6 +115,11 @@ impl CLayer for Fmi3 {
     const FREE_FMU_STATE: Func = Func::FreeFMUState;
     const SERIALIZED_FMU_STATE_SIZE: Func = Func::SerializedFMUStateSize;
     const SERIALIZE_FMU_STATE: Func = Func::SerializeFMUState;
+    const ME_STATES: MeArray = MeArray::new("continuousStates[]", "nContinuousStates");
+    const ME_DERIVATIVES: MeArray = MeArray::new("derivatives[]", "nContinuousStates");
+    const ME_NOMINALS: MeArray = MeArray::new("nominals[]", "nContinuousStates");
+    const ME_INDICATORS: MeArray = MeArray::new("eventIndicators[]", "nEventIndicators");
+    const EVENT_OUTPUT_NULL: &'static str = "an output argument (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime) is NULL";
 }
 
 /// The instance behind an `fmi3Instance`.
@@ -675,34 +680,15 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 }
 
 // ----- Model Exchange ------------------------------------------------------------------------------
-
-const X: MeArray = MeArray {
-    array: "continuousStates[]",
-    count: "nContinuousStates",
-};
-const DX: MeArray = MeArray {
-    array: "derivatives[]",
-    count: "nContinuousStates",
-};
-const NOMINALS: MeArray = MeArray {
-    array: "nominals[]",
-    count: "nContinuousStates",
-};
-const Z: MeArray = MeArray {
-    array: "eventIndicators[]",
-    count: "nEventIndicators",
-};
+// One line each over [`layer`]'s ME functions (FMI 3.0's array names in its [`CLayer`]), and
+// the two counts FMI 2.0 does not have.
 
 pub unsafe fn enter_event_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    unsafe { layer::entry::<M, Fmi3>(c, Func::EnterEventMode, |s| s.inst.enter_event_mode()) }
+    unsafe { layer::enter_event_mode::<M, Fmi3>(c) }
 }
 
 pub unsafe fn enter_continuous_time_mode<M: ModelExchange>(c: fmi3Instance) -> fmi3Status {
-    unsafe {
-        layer::entry::<M, Fmi3>(c, Func::EnterContinuousTimeMode, |s| {
-            s.inst.enter_continuous_time_mode()
-        })
-    }
+    unsafe { layer::enter_continuous_time_mode::<M, Fmi3>(c) }
 }
 
 /// `fmi3UpdateDiscreteStates`: the six output arguments written on success (a NULL one
@@ -717,31 +703,21 @@ pub unsafe fn update_discrete_states<M: ModelExchange>(
     next_event_time_defined: *mut fmi3Boolean,
     next_event_time: *mut fmi3Float64,
 ) -> fmi3Status {
-    const F: Func = Func::UpdateDiscreteStates;
+    // The six NULL checks as one test, as in `do_step`.
+    let least = (discrete_states_need_update as usize)
+        .min(terminate_simulation as usize)
+        .min(nominals_changed as usize)
+        .min(values_changed as usize)
+        .min(next_event_time_defined as usize)
+        .min(next_event_time as usize);
     unsafe {
-        layer::entry::<M, Fmi3>(c, F, |s| {
-            s.inst.check(F)?;
-            let least = (discrete_states_need_update as usize)
-                .min(terminate_simulation as usize)
-                .min(nominals_changed as usize)
-                .min(values_changed as usize)
-                .min(next_event_time_defined as usize)
-                .min(next_event_time as usize);
-            if least == 0 {
-                return s.inst.fail(
-                    F,
-                    Status::Error,
-                    format_args!("an output argument (discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime) is NULL"),
-                );
-            }
-            let (status, u) = s.inst.update_discrete_states()?;
+        layer::update_discrete_states::<M, Fmi3>(c, least == 0, |u| {
             *discrete_states_need_update = u.discrete_states_need_update.into();
             *terminate_simulation = u.terminate_simulation.into();
             *nominals_changed = u.nominals_changed.into();
             *values_changed = u.values_changed.into();
             *next_event_time_defined = u.next_event_time.is_some().into();
             *next_event_time = u.next_event_time.unwrap_or(0.0);
-            Ok(status)
         })
     }
 }
@@ -758,7 +734,7 @@ pub unsafe fn completed_integrator_step<M: ModelExchange>(
 }
 
 pub unsafe fn set_time<M: ModelExchange>(c: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    unsafe { layer::entry::<M, Fmi3>(c, Func::SetTime, |s| s.inst.set_time(time)) }
+    unsafe { layer::set_time::<M, Fmi3>(c, time) }
 }
 
 pub unsafe fn set_continuous_states<M: ModelExchange>(
@@ -766,7 +742,7 @@ pub unsafe fn set_continuous_states<M: ModelExchange>(
     states: *const fmi3Float64,
     n_states: usize,
 ) -> fmi3Status {
-    unsafe { layer::set_continuous_states::<M, Fmi3>(c, states, n_states, X) }
+    unsafe { layer::set_continuous_states::<M, Fmi3>(c, states, n_states) }
 }
 
 /// `GetNumberOfContinuousStates` / `GetNumberOfEventIndicators`: the count written on
@@ -805,33 +781,21 @@ pub unsafe fn get_number_of_continuous_states<M: ModelExchange>(
     unsafe { number_of::<M>(c, Func::GetNumberOfContinuousStates, n_states) }
 }
 
-/// `me_getter!(name(array, count) = What, NAMES)`: an ME array getter, one line over
+/// `me_getter!(name(array, count) = What)`: an ME array getter, one line over
 /// [`layer::me_getter`].
 macro_rules! me_getter {
-    ($name:ident($a:ident, $n:ident) = $what:ident, $names:expr) => {
+    ($name:ident($a:ident, $n:ident) = $what:ident) => {
         pub unsafe fn $name<M: ModelExchange>(
             c: fmi3Instance,
             $a: *mut fmi3Float64,
             $n: usize,
         ) -> fmi3Status {
-            unsafe { layer::me_getter::<M, Fmi3>(c, MeGet::$what, $a, $n, $names) }
+            unsafe { layer::me_getter::<M, Fmi3>(c, MeGet::$what, $a, $n) }
         }
     };
 }
 
-me_getter!(
-    get_continuous_state_derivatives(derivatives, n_states) = Derivatives,
-    DX
-);
-me_getter!(
-    get_event_indicators(indicators, n_indicators) = EventIndicators,
-    Z
-);
-me_getter!(
-    get_continuous_states(states, n_states) = ContinuousStates,
-    X
-);
-me_getter!(
-    get_nominals_of_continuous_states(nominals, n_states) = Nominals,
-    NOMINALS
-);
+me_getter!(get_continuous_state_derivatives(derivatives, n_states) = Derivatives);
+me_getter!(get_event_indicators(indicators, n_indicators) = EventIndicators);
+me_getter!(get_continuous_states(states, n_states) = ContinuousStates);
+me_getter!(get_nominals_of_continuous_states(nominals, n_states) = Nominals);

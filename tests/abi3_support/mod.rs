@@ -13,9 +13,15 @@
     clippy::missing_safety_doc
 )]
 
+pub mod header;
+
+use hoverload::core::Model;
+use hoverload::models::controller::AltitudeController;
+use hoverload::models::plant::QuadrotorPlant;
+use hoverload::models::probe::Probe;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr;
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 
 pub type fmi3Instance = *mut c_void;
 pub type fmi3Status = c_int;
@@ -184,6 +190,39 @@ pub const PROBE_LIB: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/target/release/libProbe_fmi3.so"
 );
+
+/// The AltitudeController's FMI 3.0 library (loaded once, never unloaded; missing: a failure
+/// naming the build command, never a skip).
+pub fn controller() -> &'static Fmu3 {
+    static F: OnceLock<Fmu3> = OnceLock::new();
+    F.get_or_init(|| {
+        Fmu3::load(
+            "AltitudeController",
+            AltitudeController::INFO.guid,
+            CONTROLLER_LIB,
+            "altitude-controller-fmu3",
+        )
+    })
+}
+
+/// The QuadrotorPlant's FMI 3.0 library (loaded once).
+pub fn plant() -> &'static Fmu3 {
+    static F: OnceLock<Fmu3> = OnceLock::new();
+    F.get_or_init(|| {
+        Fmu3::load(
+            "QuadrotorPlant",
+            QuadrotorPlant::INFO.guid,
+            PLANT_LIB,
+            "quadrotor-plant-fmu3",
+        )
+    })
+}
+
+/// The Probe's FMI 3.0 library (loaded once).
+pub fn probe() -> &'static Fmu3 {
+    static F: OnceLock<Fmu3> = OnceLock::new();
+    F.get_or_init(|| Fmu3::load("Probe", Probe::INFO.guid, PROBE_LIB, "probe-fmu3"))
+}
 
 /// A loaded FMI 3.0 binary.
 pub struct Fmu3 {
