@@ -13,9 +13,10 @@ commands:
                                 tables from the variable tables
   test [OPTIONS]                build, then run every test (Rust, lints, Python)
   demo [OPTIONS]                build, fly the scenarios and write the report to out/
-  firmware                      build firmware/ (closed loop L14 with hoverload-law for the
-                                Cortex-M4F), print its footprint, run it on qemu-system-arm's
-                                MPS2 AN386 board; the last line is L14's hash
+  firmware                      build firmware/ (closed loop L14 with hoverload-law) for
+                                qemu-system-arm's MPS2 AN500 (Cortex-M7) and AN386 (Cortex-M4F)
+                                boards, print each footprint, run both; the last line is the
+                                M4F's L14 hash (fails if the boards' hashes differ)
   probe-fmu                     package the Probe test fixture as target/fmu/test/Probe.fmu
                                 (not shipped; the trivial FMU of `python -m hoverload bench`)
 
