@@ -6,7 +6,7 @@
 //! RAM. Every user of the law (the FMU, the C API, the firmware) steps it through here.
 #![forbid(unsafe_code)]
 
-use crate::law::{self, Inputs, Law, Params, Sample, States};
+use crate::law::{self, Inputs, Law, LnB, Params, Sample, States};
 use crate::observer::{Filter, Observer};
 
 /// Everything the controller keeps between samples.
@@ -16,6 +16,9 @@ pub struct State {
     pub estimates: States,
     /// The observer's state (SPEC 2.i).
     pub filter: Filter,
+    /// ln b of the learning rate, kept while b does not change (a cache: not part of the FMU
+    /// state; any two compare equal).
+    pub ln_b: LnB,
 }
 
 /// What a sample holds until the next one (SPEC section 3's outputs).
@@ -50,6 +53,7 @@ impl State {
                 st_integral: 0.0,
             },
             filter: Filter::unsampled(z, vz),
+            ln_b: LnB::default(),
         }
     }
 }
@@ -61,6 +65,7 @@ fn sample_and_hold(
     inputs: &Inputs,
     p: &Params,
     st: &States,
+    ln_b: &mut LnB,
     z_hat: f64,
     vz_hat: f64,
 ) -> (Sample, Outputs) {
@@ -69,7 +74,7 @@ fn sample_and_hold(
         vz: vz_hat,
         ..*inputs
     };
-    let smp = law::sample(&seen, p, st);
+    let smp = law::sample_kept(&seen, p, st, ln_b);
     let (m_hat, d_hat) = match p.law {
         Law::LrSmc => (st.m_hat, st.d_hat),
         Law::StSmc => (p.m_nominal, 0.0),
@@ -90,8 +95,15 @@ fn sample_and_hold(
 /// Initialization: the state of [`State::initial`] and the outputs of the law on the raw
 /// inputs, advancing nothing (SPEC 2.i: the first step samples).
 pub fn initialize(p: &Params, inputs: &Inputs) -> (State, Sample, Outputs) {
-    let state = State::initial(p, inputs.z, inputs.vz);
-    let (smp, out) = sample_and_hold(inputs, p, &state.estimates, inputs.z, inputs.vz);
+    let mut state = State::initial(p, inputs.z, inputs.vz);
+    let (smp, out) = sample_and_hold(
+        inputs,
+        p,
+        &state.estimates,
+        &mut state.ln_b,
+        inputs.z,
+        inputs.vz,
+    );
     (state, smp, out)
 }
 
@@ -109,7 +121,7 @@ pub fn step(state: &mut State, p: &Params, inputs: &Inputs, h: f64) -> (Sample, 
         state.filter.sampled = false;
         (z, vz)
     };
-    let (smp, out) = sample_and_hold(inputs, p, &state.estimates, z_hat, vz_hat);
+    let (smp, out) = sample_and_hold(inputs, p, &state.estimates, &mut state.ln_b, z_hat, vz_hat);
     if kalman {
         let a = law::commanded_acceleration(&smp, &state.estimates, p);
         state.filter.commanded(a, h);

@@ -444,6 +444,68 @@ impl Hold for Watch {
     }
 }
 
+/// ln b, what the learning rate alpha = b^|e'| - 1 = exp(|e'|*ln b) - 1 ([`learning_rate`])
+/// needs of b, kept between samples and recomputed only when b changes (a tuned parameter):
+/// the logarithm then costs nothing per sample. A cache, not a state: it is not part of the
+/// FMU state, and any two compare equal.
+#[derive(Debug, Clone, Copy)]
+pub struct LnB {
+    /// The b whose logarithm `ln_b` is (NaN: none yet).
+    b: f64,
+    ln_b: f64,
+}
+
+impl Default for LnB {
+    fn default() -> Self {
+        LnB {
+            b: f64::NAN,
+            ln_b: f64::NAN,
+        }
+    }
+}
+
+impl PartialEq for LnB {
+    fn eq(&self, _: &LnB) -> bool {
+        true
+    }
+}
+
+impl LnB {
+    /// ln b for this `b`: the kept value when b is the same number as last time (bit for bit),
+    /// else [`math::ln`] of it, kept.
+    #[inline]
+    pub fn of(&mut self, b: f64) -> f64 {
+        if self.b.to_bits() != b.to_bits() {
+            *self = LnB {
+                b,
+                ln_b: math::ln(b),
+            };
+        }
+        self.ln_b
+    }
+}
+
+/// The learning rate alpha = b^|e'| - 1 of eq. 5, as exp(|e'|*ln b) - 1 with `ln_b` = ln b
+/// (issue 17: a `pow` per sample was the most expensive call of the tick; `exp` is about a
+/// third of it and ln b is kept by [`LnB`]). alpha(0) = 0 exactly, for any b (b^0 = 1; with
+/// b = 0, 0*ln 0 would be NaN); b = 0 gives -1 for |e'| > 0 as 0^|e'| does.
+///
+/// Against `pow(b, |e'|) - 1` the last bits move: ln b is within 1 ulp (2^-52 relative) and its
+/// product with |e'| is rounded (2^-53), so the exponent x = |e'|*ln b carries an absolute error
+/// up to 3*|x|*2^-53, which exp turns into a relative error of b^|e'| of that size, plus exp's
+/// own (below 1 ulp), where pow is within 1 ulp of b^|e'|. Up to where b^|e'| passes [`BIG`]
+/// and is held either way (|x| < 345.4) that is below 1.2e-13 relative, below issue 17's 1e-12;
+/// the -1 that follows is exact where b^|e'| is in [0.5, 2] (Sterbenz) and rounds once beyond,
+/// as before. Tested against the host's pow (`learning_rate_is_b_to_the_speed_within_its_bound`).
+#[inline]
+pub fn learning_rate(abs_ed: f64, ln_b: f64) -> f64 {
+    if abs_ed == 0.0 {
+        0.0
+    } else {
+        math::exp(abs_ed * ln_b) - 1.0
+    }
+}
+
 /// The LR-SMC sample at the current inputs and estimates.
 ///
 /// Every intermediate quantity is [`held`] (same operations in the same order, so the result is
@@ -454,31 +516,39 @@ impl Hold for Watch {
 /// is within BIG (anything physical), that result is the held one bit for bit, obtained without
 /// a clamp on the chain of dependent operations from the inputs to the thrust (the clamps were
 /// a third of its latency); otherwise the law is evaluated again, held ([`Clamp`]).
+///
+/// ln b is computed here; [`lrsmc_at`] takes it kept ([`LnB`]), with the same result.
 pub fn lrsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
+    lrsmc_at(inp, p, st, math::ln(p.b))
+}
+
+/// [`lrsmc`] with `ln_b` = ln(p.b) given (kept by the caller in an [`LnB`]).
+#[inline]
+pub fn lrsmc_at(inp: &Inputs, p: &Params, st: &States, ln_b: f64) -> Sample {
     let watch = Watch {
         within: Cell::new(true),
     };
-    let smp = lrsmc_with(inp, p, st, &watch);
+    let smp = lrsmc_with(inp, p, st, ln_b, &watch);
     if watch.within.get() {
         smp
     } else {
-        lrsmc_held(inp, p, st)
+        lrsmc_with(inp, p, st, ln_b, &Clamp)
     }
 }
 
 /// [`lrsmc`] with every intermediate held (its slow path, and the reference of its tests).
 pub fn lrsmc_held(inp: &Inputs, p: &Params, st: &States) -> Sample {
-    lrsmc_with(inp, p, st, &Clamp)
+    lrsmc_with(inp, p, st, math::ln(p.b), &Clamp)
 }
 
 /// The law of [`lrsmc`], written once, with the holds of `h`.
 #[inline(always)]
-fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, h: &impl Hold) -> Sample {
+fn lrsmc_with(inp: &Inputs, p: &Params, st: &States, ln_b: f64, h: &impl Hold) -> Sample {
     let held = |x| h.hold(x);
     let e = held(inp.z - inp.z_ref);
     let ed = held(inp.vz - inp.vz_ref);
     let abs_ed = ed.abs();
-    let alpha = held(math::powf(p.b, abs_ed) - 1.0);
+    let alpha = held(learning_rate(abs_ed, ln_b));
     let a = held(p.a0 + held(alpha * abs_ed));
     let r = held(p.q / p.p);
     let s = held(ed + held(a * e) + held(p.beta * held(signed_pow(e, r))));
@@ -545,6 +615,15 @@ pub fn stsmc(inp: &Inputs, p: &Params, st: &States) -> Sample {
 pub fn sample(inp: &Inputs, p: &Params, st: &States) -> Sample {
     match p.law {
         Law::LrSmc => lrsmc(inp, p, st),
+        Law::StSmc => stsmc(inp, p, st),
+    }
+}
+
+/// [`sample`] with ln(p.b) kept in `ln_b` (LR-SMC's learning rate), the same result.
+#[inline]
+pub fn sample_kept(inp: &Inputs, p: &Params, st: &States, ln_b: &mut LnB) -> Sample {
+    match p.law {
+        Law::LrSmc => lrsmc_at(inp, p, st, ln_b.of(p.b)),
         Law::StSmc => stsmc(inp, p, st),
     }
 }

@@ -252,6 +252,67 @@ fn asinh_special_values_and_known_points() {
     close(asinh(f64::MAX), f64::MAX.ln() + 2f64.ln());
 }
 
+/// The learning rate exp(|e'|*ln b) - 1 against pow(b, |e'|) - 1 with the host's `pow` (glibc,
+/// an independent implementation): b^|e'| within (3|x| + 4)*2^-53 relative, x = |e'|*ln b (ln b
+/// within 1 ulp, 2^-52 relative, and the product's rounding, 2^-53: an absolute error of x up to
+/// 3|x|*2^-53, which exp turns into that relative error; plus 1 ulp each of exp and of pow),
+/// which stays below 1e-12 relative up to where b^|e'| passes BIG (|x| < 345.4) and is held.
+#[test]
+fn learning_rate_is_b_to_the_speed_within_its_bound() {
+    let mut rng = Rng(11);
+    let mut worst = 0.0f64;
+    let mut differ = 0usize;
+    const N: usize = 300_000;
+    for i in 0..N {
+        let b = match i % 4 {
+            0 => 3.0,
+            1 => rng.uniform(1.0, 10.0),
+            2 => rng.uniform(0.0, 1.0),
+            _ => rng.log_uniform(-3.0, 3.0),
+        };
+        let ln_b = b.ln();
+        let speed = if i % 3 == 0 {
+            rng.log_uniform(-12.0, 1.0)
+        } else {
+            rng.uniform(0.0, 345.0 / ln_b.abs().max(1e-3))
+        };
+        let x = speed * ln_b;
+        let pow = b.powf(speed);
+        let ours = law::learning_rate(speed, math::ln(b)) + 1.0;
+        // Where exp(x) - 1 lost its last bits in the -1 (b^|e'| > 2), compare b^|e'| itself.
+        let exact_sub = (0.5..=2.0).contains(&pow);
+        let got = if exact_sub {
+            ours
+        } else {
+            math::exp(speed * math::ln(b))
+        };
+        let rel = (got - pow).abs() / pow;
+        let bound = (3.0 * x.abs() + 4.0) * U;
+        assert!(
+            rel <= bound,
+            "b = {b:e}, |e'| = {speed:e}: {got:e} vs pow {pow:e} ({rel:e} > {bound:e})"
+        );
+        assert!(rel <= REL, "b = {b:e}, |e'| = {speed:e}: {rel:e}");
+        worst = worst.max(rel);
+        differ += usize::from(got != pow);
+    }
+    eprintln!(
+        "learning rate: {differ} of {N} differ from pow; worst {worst:.1e} relative of b^|e'|"
+    );
+    assert!(differ > 0, "the comparison is not vacuous");
+    // Exact cases: alpha(0) = 0 for any b (also b = 0, where 0*ln 0 is NaN), b = 1, b = 0.
+    for b in [0.0, 0.5, 1.0, 3.0, 10.0] {
+        assert_eq!(law::learning_rate(0.0, math::ln(b)).to_bits(), 0);
+    }
+    assert_eq!(law::learning_rate(2.5, math::ln(1.0)), 0.0);
+    assert_eq!(law::learning_rate(2.5, math::ln(0.0)), -1.0);
+    // The kept logarithm is recomputed when b changes, and only then.
+    let mut kept = law::LnB::default();
+    assert_eq!(kept.of(3.0), math::ln(3.0));
+    assert_eq!(kept.of(3.0), math::ln(3.0));
+    assert_eq!(kept.of(2.0), math::ln(2.0));
+}
+
 #[test]
 fn tilt_factor_is_cos_times_cos_bit_for_bit() {
     let mut rng = Rng(4);
