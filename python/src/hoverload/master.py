@@ -43,6 +43,7 @@ import ctypes
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from os import PathLike
 from pathlib import Path
 from time import perf_counter
@@ -153,12 +154,17 @@ class RunStopped(SimulationError):
 # ---------------------------------------------------------------------------------- grids
 def fixed_grid(duration: float, step: float) -> list[float]:
     """Communication points ``k*step`` for ``k = 0..n``; ``duration`` must be ``n`` whole steps."""
+    return _fixed_grid_array(duration, step).tolist()
+
+
+def _fixed_grid_array(duration: float, step: float) -> np.ndarray:
+    """:func:`fixed_grid` as a float64 array (what the plan keeps; lists only when the fmpy loop asks)."""
     if not step > 0.0 or not math.isfinite(step):
         raise ValueError("the communication step must be > 0")
     n = int(round(duration / step))
     if n < 1 or abs(n * step - duration) > _TIME_TOL * max(1.0, duration):
         raise ValueError(f"duration {duration} is not a whole number of steps of {step}")
-    return (np.arange(n + 1, dtype=np.float64) * step).tolist()  # k*step, one multiplication each
+    return np.arange(n + 1, dtype=np.float64) * step  # k*step, one multiplication each
 
 
 def refined_grid(duration: float, step: float, fine_step: float, at: Iterable[float], span: float) -> list[float]:
@@ -347,50 +353,68 @@ class Rig:
 
 @dataclass
 class _Plan:
-    """What one flight needs before the loop: grid, parameters, reference and noise per step."""
+    """What one flight needs before the loop: grid, parameters, reference and noise per step.
 
-    ts: list[float]
-    hs: list[float]
+    ``arrays`` holds ``ts``, ``hs``, ``z_ref``, ``nz``, ``nv`` as float64 arrays (what the native engine
+    takes); the attributes of the same names are those values as Python lists (fast to index in the
+    fmpy engine's loop), made on first use only: a campaign on the native engine never pays for them."""
+
     fixed_step: float | None
     cparams: dict[str, ParamValue]
     pparams: dict[str, ParamValue]
-    z_ref: list[float]
-    nz: list[float]
-    nv: list[float]
     label: str
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
-    """``ts``, ``hs``, ``z_ref``, ``nz``, ``nv`` as float64 arrays (the same values; the native engine's)."""
 
     @property
     def n(self) -> int:
-        return len(self.hs)
+        return len(self.arrays["hs"])
+
+    @cached_property
+    def ts(self) -> list[float]:
+        return self.arrays["ts"].tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def hs(self) -> list[float]:
+        return self.arrays["hs"].tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def z_ref(self) -> list[float]:
+        return self.arrays["z_ref"].tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def nz(self) -> list[float]:
+        return self.arrays["nz"].tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def nv(self) -> list[float]:
+        return self.arrays["nv"].tolist()  # type: ignore[no-any-return]
 
 
-def _grid(scenario: Scenario, step: float, grid: Sequence[float] | None, duration: float | None) -> tuple[list[float], list[float], float | None]:
+def _grid(scenario: Scenario, step: float, grid: Sequence[float] | None, duration: float | None) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """The communication points and steps as float64 arrays, and the fixed step (None for ``grid``)."""
     if grid is None:
-        ts = fixed_grid(scenario.duration if duration is None else float(duration), step)
-        return ts, [step] * (len(ts) - 1), step
-    ts = [float(t) for t in grid]
-    if len(ts) < 2 or ts[0] != 0.0 or any(b <= a for a, b in zip(ts[:-1], ts[1:])):
+        ts = _fixed_grid_array(scenario.duration if duration is None else float(duration), step)
+        return ts, np.full(len(ts) - 1, step), step
+    tl = [float(t) for t in grid]
+    if len(tl) < 2 or tl[0] != 0.0 or any(b <= a for a, b in zip(tl[:-1], tl[1:])):
         raise ValueError("grid must start at 0 and increase strictly")
-    return ts, [b - a for a, b in zip(ts[:-1], ts[1:])], None
+    return np.asarray(tl, dtype=np.float64), np.asarray([b - a for a, b in zip(tl[:-1], tl[1:])], dtype=np.float64), None
 
 
 def _plan(scenario: Scenario, lname: str, step: float, grid: Sequence[float] | None, duration: float | None,
           controller_parameters: Mapping[str, ParamValue] | None, plant_parameters: Mapping[str, ParamValue] | None,
           companion: str | None) -> _Plan:
-    ts, hs, fixed_step = _grid(scenario, step, grid, duration)
-    n = len(hs)
+    ts_a, hs_a, fixed_step = _grid(scenario, step, grid, duration)
+    n = len(hs_a)
     cparams: dict[str, ParamValue] = dict(scenario.controller_parameters(lname))
     cparams.update(controller_parameters or {})
     law_param = cparams["law"]
     cparams["law"] = law_value(law_param if isinstance(law_param, str) else int(law_param))
     pparams: dict[str, ParamValue] = dict(scenario.plant)
     pparams.update(plant_parameters or {})
-    # Reference and measurement noise, per step, as Python floats (fast to index).
+    # Reference and measurement noise, per step.
     changes = np.asarray([float(t) for t, _ in scenario.z_ref_steps])
     values = np.asarray([float(z) for _, z in scenario.z_ref_steps])
-    ts_a = np.asarray(ts, dtype=np.float64)
     idx = np.searchsorted(changes - _TIME_TOL * np.maximum(1.0, np.abs(changes)), ts_a[:-1], side="right") - 1
     z_ref_a = values[np.clip(idx, 0, len(values) - 1)]
     noise = scenario.noise
@@ -402,9 +426,8 @@ def _plan(scenario: Scenario, lname: str, step: float, grid: Sequence[float] | N
         nz_a = nv_a = np.zeros(n)
     label = f"{scenario.id}/{lname}{'/' + companion if companion else ''}/" + (
         "variable step" if fixed_step is None else f"{fixed_step * 1e3:g} ms")
-    hs_a = np.full(n, fixed_step) if fixed_step is not None else np.asarray(hs, dtype=np.float64)
     arrays = {"ts": ts_a, "hs": hs_a, "z_ref": z_ref_a, "nz": nz_a, "nv": nv_a}
-    return _Plan(ts, hs, fixed_step, cparams, pparams, z_ref_a.tolist(), nz_a.tolist(), nv_a.tolist(), label, arrays)
+    return _Plan(fixed_step, cparams, pparams, label, arrays)
 
 
 class _Rows:
@@ -532,7 +555,7 @@ def fly(
     except SimulationError as error:
         k = getattr(error, "steps_flown", 0)
         error.record = rows.record(plan.arrays["ts"], plan.arrays["hs"], k)  # type: ignore[attr-defined]
-        error.time = plan.ts[min(k, plan.n - 1)]  # type: ignore[attr-defined]
+        error.time = float(plan.arrays["ts"][min(k, plan.n - 1)])  # type: ignore[attr-defined]
         raise
     finally:
         if own:

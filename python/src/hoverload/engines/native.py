@@ -335,10 +335,11 @@ class NativeRig:
         pp = plan.pparams
         row[_COL["phi"]] = float(pp.get("phi_start", 0.0))
         row[_COL["theta"]] = float(pp.get("theta_start", 0.0))
-        row[_COL["z_meas"]] = float(pp.get("z_start", 0.0)) + plan.nz[0]
-        row[_COL["vz_meas"]] = float(pp.get("vz_start", 0.0)) + plan.nv[0]
-        row[_COL["z_ref"]] = plan.z_ref[0]
-        t_end = plan.ts[-1]
+        a = plan.arrays  # the arrays, not the plan's lists: the native engine never needs those
+        row[_COL["z_meas"]] = float(pp.get("z_start", 0.0)) + float(a["nz"][0])
+        row[_COL["vz_meas"]] = float(pp.get("vz_start", 0.0)) + float(a["nv"][0])
+        row[_COL["z_ref"]] = float(a["z_ref"][0])
+        t_end = float(a["ts"][-1])
         c, p = self.controller, self.plant
         c.start(plan.cparams, 0.0, t_end, row, cols["ctrl_in"], cols["ctrl_out"])
         p.start(pp, 0.0, t_end, row, cols["plant_in"], cols["plant_out"])
@@ -346,7 +347,6 @@ class NativeRig:
         out = cols["ctrl_out"]
         ports = ((c.vr_in, cols["ctrl_in"]), (c.vr_real, out[: len(out) - nb]), (c.vr_bool, out[len(out) - nb :]),
                  (p.vr_in, cols["plant_in"]), (p.vr_real, cols["plant_out"]))
-        a = plan.arrays
         self._flight = extension().Flight(
             len(RECORD_FIELDS), ports, (_COL["z"], _COL["vz"], _COL["z_meas"], _COL["vz_meas"], _COL["z_ref"]),
             a["ts"], a["hs"], a["z_ref"], a["nz"], a["nv"])
@@ -356,7 +356,7 @@ class NativeRig:
         """:func:`hoverload.master._loop`, each chunk of ``every`` steps flown natively."""
         from ..master import _COL, RunStopped
 
-        flight, ts, hs, n, buf = self._flight, plan.ts, plan.hs, plan.n, rows.buf
+        flight, n, buf = self._flight, plan.n, rows.buf
         ts_a, hs_a = plan.arrays["ts"], plan.arrays["hs"]
         ctrl, plant = self.controller.fmu.fmu, self.plant.fmu.fmu
         i_t, i_h = _COL["time"], _COL["step"]
@@ -366,7 +366,7 @@ class NativeRig:
             if failed is not None:
                 k, who, role, status = failed
                 comp = self.controller if who == "controller" else self.plant
-                where = f"step {k} of {n} (tc = {ts[k]:.9g} s, h = {hs[k]:.9g} s) of {plan.label}"
+                where = f"step {k} of {n} (tc = {float(ts_a[k]):.9g} s, h = {float(hs_a[k]):.9g} s) of {plan.label}"
                 error = comp.error(comp.CALLS[role], status, where)
                 error.steps_flown = k  # type: ignore[attr-defined]
                 raise error
@@ -376,7 +376,7 @@ class NativeRig:
                 chunk[:, i_t] = ts_a[k0 : k + 1]
                 chunk[:, i_h] = hs_a[k0 : k + 1]
                 if (reason := watch(chunk)) is not None:
-                    stopped = RunStopped(f"{plan.label} stopped at tc = {ts[k]:.9g} s: {reason}")
+                    stopped = RunStopped(f"{plan.label} stopped at tc = {float(ts_a[k]):.9g} s: {reason}")
                     stopped.steps_flown = k + 1  # type: ignore[attr-defined]
                     raise stopped
             if progress is not None:
