@@ -190,27 +190,19 @@ pub unsafe fn instantiate_exported_me<M: ModelExchange>(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     ffi::panic_hook::install();
-    boundary(
-        &mut (),
-        // SAFETY: caller contract for every pointer read below.
-        |_| unsafe {
-            instantiate_checked::<M>(
-                instance_name,
-                fmu_type,
-                guid,
-                resource_location,
-                functions,
-                logging_on,
-                Some(Instance::<M>::new_model_exchange),
-            )
-        },
-        |_, what| {
-            stderr_note::<M>(
-                "fmi2Instantiate",
-                &format!("internal error (panic: {what})"),
-            )
-        },
-    )
+    let make_me = Some(Instance::<M>::new_model_exchange as _);
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        instantiate_in_boundary::<M>(
+            instance_name,
+            fmu_type,
+            guid,
+            resource_location,
+            functions,
+            logging_on,
+            make_me,
+        )
+    }
 }
 
 /// `fmi2Instantiate`.
@@ -226,6 +218,32 @@ pub unsafe fn instantiate<M: Model>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    // SAFETY: forwarded caller contract.
+    unsafe {
+        instantiate_in_boundary::<M>(
+            instance_name,
+            fmu_type,
+            guid,
+            resource_location,
+            functions,
+            logging_on,
+            None,
+        )
+    }
+}
+
+/// [`instantiate_checked`] inside the panic boundary (a panic: NULL and a note on stderr).
+///
+/// SAFETY: as [`instantiate`].
+unsafe fn instantiate_in_boundary<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    logging_on: fmi2Boolean,
+    make_me: MakeMe<M>,
+) -> fmi2Component {
     boundary(
         &mut (),
         // SAFETY: caller contract for every pointer read below.
@@ -237,7 +255,7 @@ pub unsafe fn instantiate<M: Model>(
                 resource_location,
                 functions,
                 logging_on,
-                None,
+                make_me,
             )
         },
         |_, what| {
