@@ -10,7 +10,8 @@ commands:
                                 target/fmu/<model>.fmu (FMI 2.0), target/fmu/fmi3/<model>.fmu
                                 (FMI 3.0), target/fmu/ClosedLoop.ssp and ClosedLoopME.ssp
   describe                      regenerate modelDescription/[fmi3/]<model>.xml and the README's
-                                tables from the variable tables
+                                tables from the variable tables, and the law's C header
+                                law-c/include/hoverload_law.h (cbindgen)
   test [OPTIONS]                build, then run every test (Rust, lints, Python)
   demo [OPTIONS]                build, fly the scenarios and write the report to out/
   firmware                      build firmware/ (closed loop L14 with hoverload-law) for

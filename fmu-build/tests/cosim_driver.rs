@@ -563,25 +563,80 @@ fn l14_value_references() -> Vec<String> {
     .collect()
 }
 
+/// The C flags of L14's C programs (no contraction into fused multiply-adds: the hash is of
+/// IEEE 754's separately rounded operations).
+const L14_CFLAGS: [&str; 6] = [
+    "-std=c99",
+    "-O2",
+    "-ffp-contract=off",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+];
+
 /// `compiler` on tests/c/l14_driver.c into `out`.
 fn compile_l14(compiler: &str, out: &Path, extra: &[&str]) {
     let src = commands::root().join("tests/c/l14_driver.c");
     let status = Command::new(compiler)
-        .args([
-            "-std=c99",
-            "-O2",
-            "-ffp-contract=off",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-o",
-        ])
+        .args(L14_CFLAGS)
+        .arg("-o")
         .arg(out)
         .arg(&src)
         .args(extra)
         .status()
         .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
     assert!(status.success(), "{compiler} failed on {}", src.display());
+}
+
+/// The README's C example (after its `<!-- c-api-example` marker): L14 through the law's C API,
+/// law-c's static library (built here: `cargo build --release -p hoverload-law-c`), compiled
+/// with `cc` into `dir` and run; the hash it prints.
+fn c_api_example_hash(dir: &Path) -> String {
+    let root = commands::root();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(&root)
+        .args([
+            "build",
+            "--quiet",
+            "--release",
+            "--package",
+            "hoverload-law-c",
+        ])
+        .status()
+        .expect("cargo build -p hoverload-law-c");
+    assert!(status.success(), "cargo build -p hoverload-law-c failed");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let at = readme
+        .find("<!-- c-api-example")
+        .expect("the README's C example marker");
+    let code = &readme[at..];
+    let start = code.find("```c\n").expect("its ```c block") + "```c\n".len();
+    let len = code[start..].find("\n```").expect("its end") + 1;
+    let src = dir.join("l14_api.c");
+    std::fs::write(&src, &code[start..start + len]).unwrap();
+    let exe = dir.join("l14_api");
+    let status = Command::new("cc")
+        .args(L14_CFLAGS)
+        .arg("-I")
+        .arg(root.join("law-c/include"))
+        .arg("-o")
+        .arg(&exe)
+        .arg(&src)
+        .arg(root.join("target/release/libhoverload_law_c.a"))
+        .args(["-lm", "-lpthread", "-ldl", "-lgcc_s"])
+        .status()
+        .expect("cc");
+    assert!(status.success(), "cc failed on the README's C example");
+    let out = Command::new(&exe).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the README's C example failed:\n{text}"
+    );
+    let last = text.lines().last().unwrap_or("");
+    assert!(last.ends_with(" L14"), "{text}");
+    last.split_whitespace().next().unwrap().to_owned()
 }
 
 /// Run the L14 driver (`cmd`: the program and any wrapper) on the controller library `lib`;
@@ -627,6 +682,10 @@ fn l14_gives_one_hash_on_linux64_win64_aarch64_linux_and_a_cortex_m() {
     compile_l14("cc", &exe, &["-ldl"]);
     let linux = l14_hash(Command::new(&exe), &ctrl(Platform::Linux64));
     eprintln!("L14 linux64: {linux}");
+    // The law through its C API (README example, law-c's static library): the same bits.
+    let api = c_api_example_hash(&dir);
+    eprintln!("L14 through the C API (README example): {api}");
+    assert_eq!(api, linux, "the README's C API example vs the FMU");
     // The plain cargo build the other tests load: the same.
     let plain = platforms::built_binary(
         &commands::root(),

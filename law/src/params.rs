@@ -5,7 +5,7 @@
 //! a refusal is a value whose `Display` writes the message.
 #![forbid(unsafe_code)]
 
-use crate::law::{Adaptation, AntiWindup, DerivativeForm, Law, Params, Regressor};
+use crate::law::{Adaptation, AntiWindup, DerivativeForm, Inputs, Law, Params, Regressor};
 use crate::observer::Observer;
 use core::fmt;
 
@@ -236,6 +236,9 @@ pub enum Refusal {
     },
     /// Consistency rules broken: `inconsistent parameters: {rules}`.
     Inconsistent(Inconsistencies),
+    /// A step length that is not a finite number > 0: `h = {h} refused: the step must be finite
+    /// and > 0`.
+    Step { h: f64 },
 }
 
 impl fmt::Display for Refusal {
@@ -261,6 +264,7 @@ impl fmt::Display for Refusal {
                 f.write_str(")")
             }
             Refusal::Inconsistent(why) => write!(f, "inconsistent parameters: {why}"),
+            Refusal::Step { h } => write!(f, "h = {h} refused: the step must be finite and > 0"),
         }
     }
 }
@@ -277,6 +281,39 @@ pub fn check(p: &Params) -> Result<(), Refusal> {
         })?;
     }
     consistency(p, false).map_err(Refusal::Inconsistent)
+}
+
+/// One input: its name (SPEC section 3) and its field in [`Inputs`].
+pub type Input = (&'static str, fn(&Inputs) -> f64);
+
+/// The inputs by name: any finite number.
+pub static INPUTS: &[Input] = &[
+    ("z", |i| i.z),
+    ("vz", |i| i.vz),
+    ("z_ref", |i| i.z_ref),
+    ("vz_ref", |i| i.vz_ref),
+    ("az_ref", |i| i.az_ref),
+    ("phi", |i| i.phi),
+    ("theta", |i| i.theta),
+];
+
+/// Every input a finite number (the first that is not is refused, as the FMU refuses it:
+/// `z = NaN refused: not a finite number`).
+pub fn check_inputs(inputs: &Inputs) -> Result<(), Refusal> {
+    for (name, get) in INPUTS {
+        let value = get(inputs);
+        check_range(value, range::ANY).map_err(|why| Refusal::Range { name, value, why })?;
+    }
+    Ok(())
+}
+
+/// A step length: finite and > 0.
+pub fn check_step(h: f64) -> Result<(), Refusal> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(Refusal::Step { h })
+    }
 }
 
 /// The switches of a parameter set from their enumeration codes (what the FMU and the C API
