@@ -254,15 +254,7 @@ fn point() -> impl Strategy<Value = Inputs> {
         -0.8..0.8f64,
         -0.8..0.8f64,
     )
-        .prop_map(|(z, vz, z_ref, vz_ref, az_ref, phi, theta)| Inputs {
-            z,
-            vz,
-            z_ref,
-            vz_ref,
-            az_ref,
-            phi,
-            theta,
-        })
+        .prop_map(super::inputs)
 }
 
 /// Small errors around a hover (inside the layer, where the estimators integrate), or anything.

@@ -27,15 +27,7 @@ fn close(actual: f64, expected: f64) {
 }
 
 fn inp(z: f64, vz: f64, z_ref: f64, vz_ref: f64, az_ref: f64, phi: f64, theta: f64) -> Inputs {
-    Inputs {
-        z,
-        vz,
-        z_ref,
-        vz_ref,
-        az_ref,
-        phi,
-        theta,
-    }
+    super::inputs((z, vz, z_ref, vz_ref, az_ref, phi, theta))
 }
 
 fn st(m_hat: f64, d_hat: f64) -> States {
