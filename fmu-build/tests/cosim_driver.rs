@@ -588,7 +588,8 @@ fn compile_l14(compiler: &str, out: &Path, extra: &[&str]) {
     assert!(status.success(), "{compiler} failed on {}", src.display());
 }
 
-/// The README's C example (after its `<!-- c-api-example` marker): L14 through the law's C API,
+/// The README's C example (after its `<!-- c-api-example` marker, including
+/// law-c/examples/l14.h): L14 through the law's C API in static storage (hoverload_law_init),
 /// law-c's static library (built here: `cargo build --release -p hoverload-law-c`), compiled
 /// with `cc` into `dir` and run; the hash it prints.
 fn c_api_example_hash(dir: &Path) -> String {
@@ -620,6 +621,8 @@ fn c_api_example_hash(dir: &Path) -> String {
         .args(L14_CFLAGS)
         .arg("-I")
         .arg(root.join("law-c/include"))
+        .arg("-I")
+        .arg(root.join("law-c/examples"))
         .arg("-o")
         .arg(&exe)
         .arg(&src)

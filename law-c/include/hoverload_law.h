@@ -9,6 +9,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// Words (8 bytes each) of a `HoverloadLaw`: `sizeof(HoverloadLaw)` is what the law's state
+// needs, a const assertion in law-c/src/lib.rs checks it against the state's size when the
+// library is compiled (never too small; on 64-bit targets never a word too large).
+#define HOVERLOAD_LAW_STORAGE_WORDS 57
+
 // The return codes of the functions that can refuse.
 #define HOVERLOAD_LAW_OK 0
 
@@ -17,9 +22,6 @@
 
 // An internal error (a caught panic): the instance must not be used any more.
 #define HOVERLOAD_LAW_FAILED -2
-
-// An instance (opaque to C).
-typedef struct HoverloadLaw HoverloadLaw;
 
 // The parameters (SPEC section 3: names, units, ranges and meaning as in the README's
 // AltitudeController table; switches as the FMU's enumeration codes).
@@ -92,6 +94,14 @@ typedef struct {
   double q_bias;
 } HoverloadLawParams;
 
+// An instance: memory whose contents are private to the library, of a size and alignment C
+// knows, so the caller can place it (static, stack, a pool; no heap):
+// `static HoverloadLaw law;` then `hoverload_law_init(&law, sizeof law, ...)`. Or
+// `hoverload_law_new` allocates one.
+typedef struct {
+  uint64_t private_[HOVERLOAD_LAW_STORAGE_WORDS];
+} HoverloadLaw;
+
 // The inputs of one sample (SI units; up positive).
 typedef struct {
   // z [m]: measured altitude.
@@ -140,10 +150,31 @@ extern "C" {
 // The parameters of SPEC section 3 at their defaults (the FMU's start values).
 HoverloadLawParams hoverload_law_default_params(void);
 
+// Initializes a controller in the caller's memory, without allocating: `storage` points to
+// `storage_size` bytes (at least `sizeof(HoverloadLaw)`, aligned as a `HoverloadLaw`; a
+// `static HoverloadLaw` is), `params` and `initial` as for `hoverload_law_new`. Returns
+// HOVERLOAD_LAW_OK, then `storage` is the instance for `hoverload_law_step` and
+// `hoverload_law_outputs` (initializing it again restarts it; there is nothing to free).
+// Returns HOVERLOAD_LAW_REFUSED, `storage` unchanged, when a parameter or an input is refused
+// or `storage` is NULL, misaligned, too small or holds an instance of `hoverload_law_new`, and
+// writes why into `message` (`message_len` bytes with the NUL, cut if longer; may be NULL), in
+// the FMU's words, e.g. "hoverload_law_init: a0 = -1 refused: outside [0, inf]".
+//
+// # Safety
+// `storage` points to `storage_size` writable bytes; `params` and `initial` to valid structs;
+// `message` to `message_len` writable bytes or is NULL.
+int32_t hoverload_law_init(HoverloadLaw *storage,
+                           size_t storage_size,
+                           const HoverloadLawParams *params,
+                           const HoverloadLawInputs *initial,
+                           char *message,
+                           size_t message_len);
+
 // A controller with `params`, initialized at the inputs `initial` (what the FMU does at
 // fmi2ExitInitializationMode: the estimates at m_hat_start, d_hat_start, the observer at
-// (z, vz, 0) unsampled, the outputs those of the law on `initial`; the first step samples).
-// Returns NULL when a parameter or an input is refused, and writes why into `message`
+// (z, vz, 0) unsampled, the outputs those of the law on `initial`; the first step samples),
+// allocated on the heap (`hoverload_law_init` is the same in the caller's memory). Returns
+// NULL when a parameter or an input is refused, and writes why into `message`
 // (`message_len` bytes with the NUL; may be NULL), e.g.
 // "hoverload_law_new: a0 = -1 refused: outside [0, inf]".
 //
@@ -159,11 +190,13 @@ HoverloadLaw *hoverload_law_new(const HoverloadLawParams *params,
 // estimators advanced to the end of the step (the FMU's fmi2DoStep). Writes the outputs to
 // hold over the step into `outputs` and returns HOVERLOAD_LAW_OK; HOVERLOAD_LAW_REFUSED with
 // nothing changed and why in `message` for a non-finite input ("z = NaN refused: not a finite
-// number"), a step h that is not finite and > 0, or a bad pointer.
+// number"), a step h that is not finite and > 0, a bad pointer or an instance never
+// initialized. Does not allocate.
 //
 // # Safety
-// `law` is from `hoverload_law_new` and not freed; `inputs` and `outputs` point to valid
-// structs; `message` to `message_len` writable bytes or is NULL.
+// `law` is a `HoverloadLaw` (of `hoverload_law_init`, or `hoverload_law_new` and not freed);
+// `inputs` and `outputs` point to valid structs; `message` to `message_len` writable bytes or
+// is NULL.
 int32_t hoverload_law_step(HoverloadLaw *law,
                            const HoverloadLawInputs *inputs,
                            double h,
@@ -171,17 +204,21 @@ int32_t hoverload_law_step(HoverloadLaw *law,
                            char *message,
                            size_t message_len);
 
-// The outputs held since the last step (after `hoverload_law_new`: those of the law on the
-// initial inputs). HOVERLOAD_LAW_OK, or HOVERLOAD_LAW_REFUSED for a bad pointer.
+// The outputs held since the last step (after initialization: those of the law on the
+// initial inputs). HOVERLOAD_LAW_OK, or HOVERLOAD_LAW_REFUSED for a bad pointer or an
+// instance never initialized.
 //
 // # Safety
-// `law` is from `hoverload_law_new` and not freed; `outputs` points to a valid struct.
+// `law` is a `HoverloadLaw` (of `hoverload_law_init`, or `hoverload_law_new` and not freed);
+// `outputs` points to a valid struct.
 int32_t hoverload_law_outputs(HoverloadLaw *law, HoverloadLawOutputs *outputs);
 
-// Frees an instance of `hoverload_law_new` (NULL: nothing happens).
+// Frees an instance of `hoverload_law_new` (NULL, or an instance of `hoverload_law_init`,
+// whose memory is the caller's: nothing happens).
 //
 // # Safety
-// `law` is NULL or from `hoverload_law_new` and not freed yet.
+// `law` is NULL, a `HoverloadLaw` of `hoverload_law_init`, or from `hoverload_law_new` and
+// not freed yet.
 void hoverload_law_free(HoverloadLaw *law);
 
 #ifdef __cplusplus

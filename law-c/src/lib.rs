@@ -4,10 +4,12 @@
 //! controller FMU adapts, so a stack linking it flies the bits verified in co-simulation (L14:
 //! the same hash as the FMU, tests/c_example.rs).
 //!
-//! Life cycle: `hoverload_law_default_params` → set fields → `hoverload_law_new(params, initial
-//! inputs)` (refuses bad parameters with the FMU's message) → per sample
-//! `hoverload_law_step(law, inputs, h, outputs)` → `hoverload_law_free`. An instance is plain
-//! memory: no locks, no allocation after `hoverload_law_new`; use it from one thread at a time.
+//! Life cycle: `hoverload_law_default_params` → set fields → `hoverload_law_init(storage,
+//! sizeof storage, params, initial inputs)` into the caller's `HoverloadLaw` (static, stack or
+//! pool memory: no heap at all; refuses bad parameters with the FMU's message, written into the
+//! caller's buffer) → per sample `hoverload_law_step(law, inputs, h, outputs)`. Or
+//! `hoverload_law_new` (the same on the heap) … `hoverload_law_free`. An instance is plain
+//! memory: no locks, nothing allocated by init, step or a refusal; one thread at a time.
 //!
 //! This is a C-ABI module: the only `unsafe` of the law's code (pointer arguments), every entry
 //! point inside `catch_unwind` (the law does not panic; should it, the call fails with a
@@ -139,16 +141,45 @@ pub struct HoverloadLawOutputs {
     pub tilt_floored: bool,
 }
 
-/// An instance (opaque to C).
+/// Words (8 bytes each) of a `HoverloadLaw`: `sizeof(HoverloadLaw)` is what the law's state
+/// needs, a const assertion in law-c/src/lib.rs checks it against the state's size when the
+/// library is compiled (never too small; on 64-bit targets never a word too large).
+pub const HOVERLOAD_LAW_STORAGE_WORDS: usize = 57;
+
+/// An instance: memory whose contents are private to the library, of a size and alignment C
+/// knows, so the caller can place it (static, stack, a pool; no heap):
+/// `static HoverloadLaw law;` then `hoverload_law_init(&law, sizeof law, ...)`. Or
+/// `hoverload_law_new` allocates one.
+#[repr(C)]
 pub struct HoverloadLaw {
-    /// [`MAGIC`] while alive, 0 once freed: a stale or foreign pointer is refused.
+    private: [u64; HOVERLOAD_LAW_STORAGE_WORDS],
+}
+
+/// What a [`HoverloadLaw`] holds once initialized (repr(C): `magic` is its first word, read
+/// before anything else).
+#[repr(C)]
+struct Live {
+    /// [`HEAP`] or [`PLACED`] while alive; anything else (0 in static storage, once freed) is
+    /// refused as not initialized.
     magic: u64,
     params: Params,
     state: State,
     outputs: HoverloadLawOutputs,
 }
 
-const MAGIC: u64 = 0x686f_7665_726c_6177; // "hoverlaw"
+// The C storage holds the state, aligned for it; and on 64-bit targets it is not larger than the
+// state rounded up to a word (so the constant follows the state, both ways).
+const _: () = {
+    assert!(size_of::<Live>() <= size_of::<HoverloadLaw>());
+    assert!(align_of::<Live>() <= align_of::<HoverloadLaw>());
+    #[cfg(target_pointer_width = "64")]
+    assert!(size_of::<HoverloadLaw>() < size_of::<Live>() + 8);
+};
+
+/// The magic of an instance of `hoverload_law_new` ("hoverlaw").
+const HEAP: u64 = 0x686f_7665_726c_6177;
+/// The magic of an instance of `hoverload_law_init` in the caller's memory ("hovrinit").
+const PLACED: u64 = 0x686f_7672_696e_6974;
 
 /// The return codes of the functions that can refuse.
 pub const HOVERLOAD_LAW_OK: i32 = 0;
@@ -158,8 +189,8 @@ pub const HOVERLOAD_LAW_REFUSED: i32 = -1;
 pub const HOVERLOAD_LAW_FAILED: i32 = -2;
 
 impl HoverloadLawParams {
-    /// The C parameters of `p`.
-    fn of(p: &Params) -> HoverloadLawParams {
+    /// The C parameters of `p` (for Rust tests that build C parameters from the law's).
+    pub fn of(p: &Params) -> HoverloadLawParams {
         let c = Codes::of(p);
         let t = &p.tuning;
         HoverloadLawParams {
@@ -280,19 +311,47 @@ fn c_outputs(o: &Outputs, tilt_floored: bool) -> HoverloadLawOutputs {
 
 // ----- the C boundary: the only unsafe code -----------------------------------------------
 
-/// Writes `function: what` into `buf` (`len` bytes with the terminating NUL; cut if longer;
-/// nothing when `buf` is NULL or `len` is 0).
+/// A caller's message buffer as a `fmt::Write`: whole characters while they fit in `len - 1`
+/// bytes, the rest cut; [`Cut::finish`] writes the NUL. No allocation.
+struct Cut {
+    buf: *mut c_char,
+    len: usize,
+    at: usize,
+}
+
+impl fmt::Write for Cut {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let room = self.len - 1 - self.at;
+        let mut n = s.len().min(room);
+        while !s.is_char_boundary(n) {
+            n -= 1;
+        }
+        // SAFETY: `buf` has `len` writable bytes (the caller's promise); at + n <= len - 1.
+        unsafe {
+            std::ptr::copy_nonoverlapping(s.as_ptr().cast::<c_char>(), self.buf.add(self.at), n);
+        }
+        self.at += n;
+        Ok(())
+    }
+}
+
+impl Cut {
+    fn finish(self) {
+        // SAFETY: at <= len - 1, inside the caller's buffer.
+        unsafe { *self.buf.add(self.at) = 0 };
+    }
+}
+
+/// Writes `function: what` into `buf` (`len` bytes with the terminating NUL; cut at a
+/// character if longer, always terminated; nothing when `buf` is NULL or `len` is 0). Does not
+/// allocate.
 fn write_message(buf: *mut c_char, len: usize, function: &str, what: &dyn Display) {
     if buf.is_null() || len == 0 {
         return;
     }
-    let text = format!("{function}: {what}");
-    let n = text.len().min(len - 1);
-    // SAFETY: the caller gives `len` writable bytes at `buf` (the header says so); n < len.
-    unsafe {
-        std::ptr::copy_nonoverlapping(text.as_ptr().cast::<c_char>(), buf, n);
-        *buf.add(n) = 0;
-    }
+    let mut out = Cut { buf, len, at: 0 };
+    let _ = fmt::Write::write_fmt(&mut out, format_args!("{function}: {what}"));
+    out.finish();
 }
 
 /// Why a call was refused: a bad argument (the boundary's own words) or the law's refusal.
@@ -331,23 +390,74 @@ unsafe fn arg<'a, T>(ptr: *const T, refusal: &'static str) -> Result<&'a T, Why>
     Ok(unsafe { &*ptr })
 }
 
-/// The instance behind `law`: refused when NULL, misaligned or not a live instance.
+/// The magic word of `law` (NULL or misaligned: refused). Reads one `u64`, so storage that was
+/// never initialized is looked at, not taken for a state.
 ///
 /// # Safety
-/// A non-NULL aligned `law` must be a pointer `hoverload_law_new` returned and not yet freed
-/// (the magic only catches some stale or foreign pointers).
-unsafe fn instance<'a>(law: *mut HoverloadLaw) -> Result<&'a mut HoverloadLaw, Why> {
+/// A non-NULL aligned `law` must point to `sizeof(HoverloadLaw)` readable bytes.
+unsafe fn magic(law: *const HoverloadLaw) -> Result<u64, Why> {
     if law.is_null() || !law.is_aligned() {
         return Err(Why::Argument("law is NULL or misaligned"));
     }
+    // SAFETY: as documented; `magic` is the first word of a `Live` (repr(C)).
+    Ok(unsafe { law.cast::<u64>().read() })
+}
+
+/// The instance behind `law`: refused when NULL, misaligned or not initialized.
+///
+/// # Safety
+/// A non-NULL aligned `law` must point to a `HoverloadLaw` (the magic only catches storage
+/// never initialized or freed, not every foreign pointer).
+unsafe fn instance<'a>(law: *mut HoverloadLaw) -> Result<&'a mut Live, Why> {
     // SAFETY: as documented.
-    let l = unsafe { &mut *law };
-    if l.magic != MAGIC {
+    let m = unsafe { magic(law) }?;
+    if m != HEAP && m != PLACED {
         return Err(Why::Argument(
-            "law is not a live instance (freed, or not from hoverload_law_new)",
+            "law is not a live instance (not initialized by hoverload_law_init or \
+             hoverload_law_new, or freed)",
         ));
     }
-    Ok(l)
+    // SAFETY: a live magic: hoverload_law_init or _new wrote a `Live` there.
+    Ok(unsafe { &mut *law.cast::<Live>() })
+}
+
+/// The state of a new instance: the parameters and initial inputs checked, the law
+/// initialized on them (no allocation).
+fn live(
+    magic: u64,
+    params: &HoverloadLawParams,
+    initial: &HoverloadLawInputs,
+) -> Result<Live, Why> {
+    let p = params.to_params()?;
+    let inputs = initial.to_inputs()?;
+    let (state, smp, out) = controller::initialize(&p, &inputs);
+    Ok(Live {
+        magic,
+        params: p,
+        state,
+        outputs: c_outputs(&out, smp.tilt_floored),
+    })
+}
+
+/// Runs `body` inside the panic boundary: [`HOVERLOAD_LAW_OK`], or the refusal (or the caught
+/// panic) written into `message` as `function: why`.
+fn boundary(
+    function: &str,
+    message: *mut c_char,
+    message_len: usize,
+    body: impl FnOnce() -> Result<(), Why>,
+) -> i32 {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(Ok(())) => HOVERLOAD_LAW_OK,
+        Ok(Err(why)) => {
+            write_message(message, message_len, function, &why);
+            HOVERLOAD_LAW_REFUSED
+        }
+        Err(_) => {
+            write_message(message, message_len, function, &PANICKED);
+            HOVERLOAD_LAW_FAILED
+        }
+    }
 }
 
 /// The parameters of SPEC section 3 at their defaults (the FMU's start values).
@@ -357,10 +467,60 @@ pub extern "C" fn hoverload_law_default_params() -> HoverloadLawParams {
         .unwrap_or_else(|_| HoverloadLawParams::of(&Params::DEFAULT))
 }
 
+/// Initializes a controller in the caller's memory, without allocating: `storage` points to
+/// `storage_size` bytes (at least `sizeof(HoverloadLaw)`, aligned as a `HoverloadLaw`; a
+/// `static HoverloadLaw` is), `params` and `initial` as for `hoverload_law_new`. Returns
+/// HOVERLOAD_LAW_OK, then `storage` is the instance for `hoverload_law_step` and
+/// `hoverload_law_outputs` (initializing it again restarts it; there is nothing to free).
+/// Returns HOVERLOAD_LAW_REFUSED, `storage` unchanged, when a parameter or an input is refused
+/// or `storage` is NULL, misaligned, too small or holds an instance of `hoverload_law_new`, and
+/// writes why into `message` (`message_len` bytes with the NUL, cut if longer; may be NULL), in
+/// the FMU's words, e.g. "hoverload_law_init: a0 = -1 refused: outside [0, inf]".
+///
+/// # Safety
+/// `storage` points to `storage_size` writable bytes; `params` and `initial` to valid structs;
+/// `message` to `message_len` writable bytes or is NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn hoverload_law_init(
+    storage: *mut HoverloadLaw,
+    storage_size: usize,
+    params: *const HoverloadLawParams,
+    initial: *const HoverloadLawInputs,
+    message: *mut c_char,
+    message_len: usize,
+) -> i32 {
+    boundary("hoverload_law_init", message, message_len, || {
+        if storage.is_null() || !storage.is_aligned() {
+            return Err(Why::Argument("storage is NULL or misaligned"));
+        }
+        if storage_size < size_of::<HoverloadLaw>() {
+            return Err(Why::Argument(
+                "storage_size is smaller than sizeof(HoverloadLaw)",
+            ));
+        }
+        // SAFETY: non-NULL, aligned, at least a HoverloadLaw (the caller's promise).
+        if unsafe { magic(storage) }? == HEAP {
+            return Err(Why::Argument(
+                "storage holds an instance of hoverload_law_new: free it with hoverload_law_free",
+            ));
+        }
+        // SAFETY: the caller's promise above.
+        let c = unsafe { arg(params, "params is NULL or misaligned") }?;
+        // SAFETY: the caller's promise above.
+        let i = unsafe { arg(initial, "initial is NULL or misaligned") }?;
+        let l = live(PLACED, c, i)?;
+        // SAFETY: `storage` is writable, aligned and large enough for a Live (the const
+        // assertion on HoverloadLaw).
+        unsafe { storage.cast::<Live>().write(l) };
+        Ok(())
+    })
+}
+
 /// A controller with `params`, initialized at the inputs `initial` (what the FMU does at
 /// fmi2ExitInitializationMode: the estimates at m_hat_start, d_hat_start, the observer at
-/// (z, vz, 0) unsampled, the outputs those of the law on `initial`; the first step samples).
-/// Returns NULL when a parameter or an input is refused, and writes why into `message`
+/// (z, vz, 0) unsampled, the outputs those of the law on `initial`; the first step samples),
+/// allocated on the heap (`hoverload_law_init` is the same in the caller's memory). Returns
+/// NULL when a parameter or an input is refused, and writes why into `message`
 /// (`message_len` bytes with the NUL; may be NULL), e.g.
 /// "hoverload_law_new: a0 = -1 refused: outside [0, inf]".
 ///
@@ -374,44 +534,35 @@ pub unsafe extern "C" fn hoverload_law_new(
     message: *mut c_char,
     message_len: usize,
 ) -> *mut HoverloadLaw {
-    const F: &str = "hoverload_law_new";
-    let run = AssertUnwindSafe(|| -> Result<*mut HoverloadLaw, Why> {
+    let mut law = std::ptr::null_mut();
+    boundary("hoverload_law_new", message, message_len, || {
         // SAFETY: the caller's promise above.
         let c = unsafe { arg(params, "params is NULL or misaligned") }?;
         // SAFETY: the caller's promise above.
         let i = unsafe { arg(initial, "initial is NULL or misaligned") }?;
-        let p = c.to_params()?;
-        let inputs = i.to_inputs()?;
-        let (state, smp, out) = controller::initialize(&p, &inputs);
-        Ok(Box::into_raw(Box::new(HoverloadLaw {
-            magic: MAGIC,
-            params: p,
-            state,
-            outputs: c_outputs(&out, smp.tilt_floored),
-        })))
+        let l = live(HEAP, c, i)?;
+        let storage = Box::into_raw(Box::new(HoverloadLaw {
+            private: [0; HOVERLOAD_LAW_STORAGE_WORDS],
+        }));
+        // SAFETY: a fresh HoverloadLaw, large enough and aligned for a Live (const assertion).
+        unsafe { storage.cast::<Live>().write(l) };
+        law = storage;
+        Ok(())
     });
-    match catch_unwind(run) {
-        Ok(Ok(law)) => law,
-        Ok(Err(why)) => {
-            write_message(message, message_len, F, &why);
-            std::ptr::null_mut()
-        }
-        Err(_) => {
-            write_message(message, message_len, F, &PANICKED);
-            std::ptr::null_mut()
-        }
-    }
+    law
 }
 
 /// One sample at the start of a step of `h` seconds: the observer, the law, then the
 /// estimators advanced to the end of the step (the FMU's fmi2DoStep). Writes the outputs to
 /// hold over the step into `outputs` and returns HOVERLOAD_LAW_OK; HOVERLOAD_LAW_REFUSED with
 /// nothing changed and why in `message` for a non-finite input ("z = NaN refused: not a finite
-/// number"), a step h that is not finite and > 0, or a bad pointer.
+/// number"), a step h that is not finite and > 0, a bad pointer or an instance never
+/// initialized. Does not allocate.
 ///
 /// # Safety
-/// `law` is from `hoverload_law_new` and not freed; `inputs` and `outputs` point to valid
-/// structs; `message` to `message_len` writable bytes or is NULL.
+/// `law` is a `HoverloadLaw` (of `hoverload_law_init`, or `hoverload_law_new` and not freed);
+/// `inputs` and `outputs` point to valid structs; `message` to `message_len` writable bytes or
+/// is NULL.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hoverload_law_step(
     law: *mut HoverloadLaw,
@@ -421,8 +572,7 @@ pub unsafe extern "C" fn hoverload_law_step(
     message: *mut c_char,
     message_len: usize,
 ) -> i32 {
-    const F: &str = "hoverload_law_step";
-    let run = AssertUnwindSafe(|| -> Result<(), Why> {
+    boundary("hoverload_law_step", message, message_len, || {
         // SAFETY: the caller's promise above.
         let l = unsafe { instance(law) }?;
         // SAFETY: the caller's promise above.
@@ -437,25 +587,16 @@ pub unsafe extern "C" fn hoverload_law_step(
         // SAFETY: checked non-NULL and aligned; valid per the caller's promise.
         unsafe { *outputs = l.outputs };
         Ok(())
-    });
-    match catch_unwind(run) {
-        Ok(Ok(())) => HOVERLOAD_LAW_OK,
-        Ok(Err(why)) => {
-            write_message(message, message_len, F, &why);
-            HOVERLOAD_LAW_REFUSED
-        }
-        Err(_) => {
-            write_message(message, message_len, F, &PANICKED);
-            HOVERLOAD_LAW_FAILED
-        }
-    }
+    })
 }
 
-/// The outputs held since the last step (after `hoverload_law_new`: those of the law on the
-/// initial inputs). HOVERLOAD_LAW_OK, or HOVERLOAD_LAW_REFUSED for a bad pointer.
+/// The outputs held since the last step (after initialization: those of the law on the
+/// initial inputs). HOVERLOAD_LAW_OK, or HOVERLOAD_LAW_REFUSED for a bad pointer or an
+/// instance never initialized.
 ///
 /// # Safety
-/// `law` is from `hoverload_law_new` and not freed; `outputs` points to a valid struct.
+/// `law` is a `HoverloadLaw` (of `hoverload_law_init`, or `hoverload_law_new` and not freed);
+/// `outputs` points to a valid struct.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hoverload_law_outputs(
     law: *mut HoverloadLaw,
@@ -476,17 +617,20 @@ pub unsafe extern "C" fn hoverload_law_outputs(
     catch_unwind(run).unwrap_or(HOVERLOAD_LAW_FAILED)
 }
 
-/// Frees an instance of `hoverload_law_new` (NULL: nothing happens).
+/// Frees an instance of `hoverload_law_new` (NULL, or an instance of `hoverload_law_init`,
+/// whose memory is the caller's: nothing happens).
 ///
 /// # Safety
-/// `law` is NULL or from `hoverload_law_new` and not freed yet.
+/// `law` is NULL, a `HoverloadLaw` of `hoverload_law_init`, or from `hoverload_law_new` and
+/// not freed yet.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn hoverload_law_free(law: *mut HoverloadLaw) {
     let run = AssertUnwindSafe(|| {
         // SAFETY: the caller's promise above.
-        if let Ok(l) = unsafe { instance(law) } {
-            l.magic = 0;
-            // SAFETY: from Box::into_raw in hoverload_law_new, not freed (magic was live).
+        if let Ok(HEAP) = unsafe { magic(law) } {
+            // SAFETY: a live heap instance: from Box::into_raw in hoverload_law_new.
+            unsafe { law.cast::<u64>().write(0) };
+            // SAFETY: as above, not freed (the magic was live).
             drop(unsafe { Box::from_raw(law) });
         }
     });

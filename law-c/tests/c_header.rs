@@ -29,13 +29,15 @@ fn committed_header_is_the_generated_one() {
          (or HOVERLOAD_WRITE_HEADER=1 cargo test -p hoverload-law-c --test c_header)",
         path.display()
     );
-    // The functions of the README's example are there.
+    // The functions and the storage size of the README's example are there.
     for f in [
         "hoverload_law_default_params",
+        "hoverload_law_init",
         "hoverload_law_new",
         "hoverload_law_step",
         "hoverload_law_outputs",
         "hoverload_law_free",
+        "HOVERLOAD_LAW_STORAGE_WORDS",
     ] {
         assert!(generated.contains(f), "{f}");
     }
