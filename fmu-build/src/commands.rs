@@ -196,9 +196,12 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             p.zig_target()
         );
     }
-    // The native engine's extension beside the FMUs (engine.rs).
+    // The native engine's extension beside the FMUs (engine.rs), after `.venv`'s bytecode (venv.rs).
     let engine_root = root.to_path_buf();
-    let native = std::thread::spawn(move || engine::build(&engine_root));
+    let native = std::thread::spawn(move || {
+        crate::venv::warm_bytecode(&engine_root);
+        engine::build(&engine_root)
+    });
     let built = compile::compile(root, &plan, extras);
     let native = native
         .join()

@@ -108,6 +108,37 @@ pub fn ensure(root: &Path) -> Result<PathBuf, String> {
     Ok(py)
 }
 
+/// The modules every harness process imports (the report's and the campaign's workers too;
+/// scipy.stats for the campaign's Sobol design: 5.8 s to import without a bytecode cache).
+const WARM_MODULES: &str = "numpy, scipy.stats, matplotlib.pyplot, pyarrow.parquet, fmpy, dask, distributed, \
+     hoverload.report.document, hoverload.campaign.report, hoverload.campaign.engine, hoverload.engines";
+
+/// Compile the bytecode of the modules every harness process imports, once, into `.venv`: with
+/// `PYTHONDONTWRITEBYTECODE` set (as on CI machines and many containers) each of the demo's
+/// processes (the report's workers, the campaign's Dask workers) otherwise compiles them again,
+/// ~4 s of CPU each (measured: those imports 6.3 s without a cache, 2.7 s with). Only `.venv`'s
+/// own cache is written; run beside the FMUs' compilation. A failure is a note, not an error.
+pub fn warm_bytecode(root: &Path) {
+    let start = std::time::Instant::now();
+    let status = Command::new(python(root))
+        .current_dir(root)
+        .env_remove("PYTHONDONTWRITEBYTECODE")
+        .args(["-c", &format!("import {WARM_MODULES}")])
+        .status();
+    match status {
+        Ok(s) if s.success() => println!(
+            "fmu-build: .venv bytecode of the harness's imports: done in {:.1} s",
+            start.elapsed().as_secs_f64()
+        ),
+        Ok(s) => eprintln!(
+            "fmu-build: note: compiling .venv's bytecode failed ({s}); the harness compiles it as it imports"
+        ),
+        Err(e) => eprintln!(
+            "fmu-build: note: compiling .venv's bytecode failed ({e}); the harness compiles it as it imports"
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

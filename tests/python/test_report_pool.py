@@ -56,7 +56,7 @@ def test_two_workers_give_the_serial_report_bit_for_bit(plant: str, max_duration
     assert names == sorted(p.name for p in pooled.options.out.iterdir())
     # a CSV per planned run (the ME plant's runs too); 14 scenario and drift figures, the thrust figures
     # of E1 and E2 at 1 and 10 ms (observer on and off) and, with the plant FMU, the two Model Exchange
-    # comparison figures (S2 and E1 at 1 ms, issue 18.3)
+    # comparison figures (S2 and E1 at 10 ms, issue 18.3)
     me = 2 if plant == "fmu" else 0
     assert sum(n.endswith(".csv") for n in names) == len(plan(serial.options))
     assert sum(n.endswith(".png") for n in names) == len(serial.figures) == 18 + me

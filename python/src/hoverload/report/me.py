@@ -27,11 +27,16 @@ ME_SCENARIOS = ("S2", "E1")
 """Flown with the ME plant too: S2's payload events are time events, E1 takes off from the
 ground (its contact a state event) with a motor lag (one more continuous state) and noise."""
 ME_LAW = "lrsmc"
-ME_STEP = 1e-3
+ME_STEP = 1e-2
+"""The communication step of the ME runs and of the CS runs they are set beside: 10 ms, the
+report's second step. CVode restarts at every communication point (the thrust is held over each),
+so an ME run costs per communication step: at 1 ms E1 took 24.3 s of CPU and S2 7.8 s, at 10 ms
+8.0 s and 3.0 s (quiet machine), which keeps `cargo fmu demo` within its 3 minutes;
+`python -m hoverload run E1 --plant fmu --plant-interface me` flies the 1 ms one."""
 ME_COST = 100.0
 """How many CS steps one ME step counts as when the report orders its runs (longest first): E1's
-45,000 ME steps took 25 s of CPU, the CS plant's 2.6 s under fmpy and far less under the native
-engine, so the ME runs go first."""
+4,500 ME steps at 10 ms took 8 s of CPU, the CS plant's far less under the native engine, so the
+ME runs go first."""
 
 Block = tuple[Any, ...]
 
