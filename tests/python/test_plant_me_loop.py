@@ -153,14 +153,15 @@ def test_report_shows_the_me_plant_beside_the_cs_plant(tmp_path: Path, controlle
     """A shortened report of S2 with the plant FMU: its section on the ME plant has the figure
     and the metrics of both with their difference (the CS column is the report's own run)."""
     from hoverload.report.document import ReportOptions, make_report
+    from hoverload.report.me import ME_STEP
 
     report = make_report(ReportOptions(plant="fmu", controller_fmu=controller_fmu, plant_fmu=plant_fmu,
-                                       out=tmp_path, scenarios=(S2,), max_duration=STOP, steps=(1e-3,),
+                                       out=tmp_path, scenarios=(S2,), max_duration=STOP, steps=(ME_STEP,),
                                        write_csv=False, progress=False, jobs=1, engine="fmpy"))
     md = report.markdown_path.read_text()
     section = md.split("## The plant as Model Exchange", 1)[1].split("\n## ", 1)[0]
-    png = tmp_path / "S2_me_1ms.png"
-    assert png.read_bytes().startswith(b"\x89PNG") and "](S2_me_1ms.png)" in section
+    png = tmp_path / f"S2_me_{ME_STEP * 1e3:g}ms.png"  # the ME runs fly at the report's 10 ms (report/me.py)
+    assert png.read_bytes().startswith(b"\x89PNG") and f"]({png.name})" in section
     assert png in report.figures
     rows = [line for line in section.splitlines() if line.startswith("| +1 kg at 20 s")]
     assert any("recovery (1 mm)" in r for r in rows) and any("peak |e|" in r.replace("\\", "") for r in rows)
