@@ -11,7 +11,7 @@ communication steps (``Scenario.steps``: 1 ms, and 10 ms where the sampling matt
 - ``E2_drift_<step>.png``: E2's m_hat, d_hat and rms e against time for both regressors and the
   super-twisting run (:mod:`hoverload.report.estimator`, which also writes the "v1 beside v2" and
   "estimator drift" sections);
-- ``<scenario>_me_1ms.png``: S2 and E1 with the plant FMU's Model Exchange interface beside the
+- ``<scenario>_me_10ms.png``: S2 and E1 at 10 ms with the plant FMU's Model Exchange interface beside the
   Co-Simulation runs (:mod:`hoverload.report.me`, which also writes that section);
 - ``report.md`` (figures linked) and ``report.html`` (self-contained, figures as data URIs), with
   the claims table, a metrics table per scenario and the run table with the step rates.
