@@ -155,7 +155,10 @@ pub fn build(root: &Path, opts: &BuildOptions) -> Result<(), String> {
 
 /// [`build`], compiling the `extras` too.
 fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Result<(), String> {
-    venv::ensure(root)?;
+    // `.venv` up to its build tools; the other pins go in beside the compilation (venv.rs).
+    let venv_rest = venv::begin(root)?;
+    // The documentation's S2 figures need no compiled binary: drawn beside the compilation too.
+    let figures = std::thread::spawn(figures::s2_figures);
     let versions = opts.fmi.map_or(Fmi::ALL.to_vec(), |v| vec![v]);
     for &fmi in &versions {
         for f in fmus::of(fmi) {
@@ -196,9 +199,13 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             p.zig_target()
         );
     }
-    // The native engine's extension beside the FMUs (engine.rs), after `.venv`'s bytecode (venv.rs).
+    // The native engine's extension beside the FMUs (engine.rs), after the rest of `.venv` and
+    // its bytecode (venv.rs).
     let engine_root = root.to_path_buf();
     let native = std::thread::spawn(move || {
+        if let Some(rest) = venv_rest {
+            rest.finish()?;
+        }
         crate::venv::warm_bytecode(&engine_root);
         engine::build(&engine_root)
     });
@@ -208,25 +215,45 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
         .unwrap_or_else(|_| Err("the native engine's build panicked".into()));
     let built = built?;
     native?;
-    let figures = figures::s2_figures()?;
+    let figures = figures
+        .join()
+        .unwrap_or_else(|_| Err("drawing the S2 figures panicked".into()))?;
+    // One thread per FMU: each archive's deflate is its own work.
+    let specs: Vec<FmuSpec> = plan.versions.iter().flat_map(|&v| fmus::of(v)).collect();
+    let archives: Vec<Result<Vec<u8>, String>> = std::thread::scope(|s| {
+        let jobs: Vec<_> = specs
+            .iter()
+            .map(|f| {
+                let (built, figures) = (&built, &figures);
+                s.spawn(move || {
+                    let entries = assemble::entries(root, f, built, figures)?;
+                    assemble::stage_and_archive(root, f, &entries)
+                })
+            })
+            .collect();
+        jobs.into_iter()
+            .map(|j| {
+                j.join()
+                    .unwrap_or_else(|_| Err("packaging an FMU panicked".into()))
+            })
+            .collect()
+    });
     let mut fmi2_archives = BTreeMap::new();
-    for &fmi in &plan.versions {
-        for f in fmus::of(fmi) {
-            let entries = assemble::entries(root, &f, &built, &figures)?;
-            let bytes = assemble::stage_and_archive(root, &f, &entries)?;
-            println!(
-                "wrote {} ({}: {})",
-                assemble::fmu_path(root, fmi, f.id).display(),
-                fmi.name(),
-                built
-                    .iter()
-                    .map(|b| b.platform.folder(fmi))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            if fmi == Fmi::V2 {
-                fmi2_archives.insert(f.id, bytes);
-            }
+    for (f, bytes) in specs.iter().zip(archives) {
+        let bytes = bytes?;
+        let fmi = f.fmi;
+        println!(
+            "wrote {} ({}: {})",
+            assemble::fmu_path(root, fmi, f.id).display(),
+            fmi.name(),
+            built
+                .iter()
+                .map(|b| b.platform.folder(fmi))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if fmi == Fmi::V2 {
+            fmi2_archives.insert(f.id, bytes);
         }
     }
     if !plan.versions.contains(&Fmi::V2) {

@@ -12,8 +12,8 @@
 ``run`` flies one scenario with one law and writes its CSV and JSON; ``report`` flies every
 scenario of SPEC section 4 with both laws (1 ms, and 10 ms where the sampling matters), writes the
 CSVs, figures, ``report.md`` and a self-contained ``report.html``, and prints the claims table;
-``demo`` does the same and then flies the ``quick`` campaign into ``OUT/campaign`` and links its
-report from ``OUT/report.md``.  ``campaign``, ``replay`` and ``bench campaign``: :mod:`hoverload.campaign`.
+``demo`` does the same and flies, beside the report (in a child process), the ``quick`` campaign into
+``OUT/campaign`` and links its report from ``OUT/report.md``.  ``campaign``, ``replay`` and ``bench campaign``: :mod:`hoverload.campaign`.
 The plant is the ``QuadrotorPlant`` FMU (``--plant fmu``) or the pure-Python plant
 (``--plant python``); by default the FMU when it has been built, else the Python plant.
 ``--engine``: the co-simulation engine (:mod:`hoverload.engines`): ``native`` (the loop in Rust; the
@@ -32,7 +32,7 @@ import argparse
 import sys
 import zipfile
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 FMU_DIRS = {2: REPO_ROOT / "target" / "fmu", 3: REPO_ROOT / "target" / "fmu" / "fmi3"}
@@ -125,7 +125,7 @@ def _parser() -> argparse.ArgumentParser:
                               "(the reference, in Python); the same records bit for bit (default native, fmpy with "
                               "the Python plant)")
         if name == "demo":
-            rep.add_argument("--no-campaign", action="store_true", help="do not fly the quick campaign after the report")
+            rep.add_argument("--no-campaign", action="store_true", help="do not fly the quick campaign (flown beside the report)")
         rep.add_argument("--readme", type=Path, default=None, metavar="README.md",
                          help="also rewrite the claims table of this README (its <!-- claims:begin/end --> block) "
                               "from the run (whole runs only)")
@@ -280,7 +280,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
     plant = _choose_plant(args)
     engine = args.engine or ("native" if plant == "fmu" else "fmpy")
     _check_engine(engine, plant)
-    from .report.document import ReportOptions, claims_text, make_report
+    from .report.document import ReportOptions
     from .scenarios import SCENARIOS
 
     options = ReportOptions(
@@ -296,6 +296,24 @@ def _cmd_report(args: argparse.Namespace) -> int:
         jobs=args.jobs,
         engine=engine,
     )
+    quick = None
+    if args.command == "demo" and not args.no_campaign and plant == "fmu":
+        from .campaign.demo import start_quick
+
+        # flown beside the report (campaign/demo.py); its output is printed after the report's
+        quick = start_quick(args.out, args.fmu, args.plant_fmu, progress=not args.quiet, engine=engine)
+    try:
+        return _report(args, options, quick)
+    except BaseException:
+        if quick is not None:
+            quick.kill()
+        raise
+
+
+def _report(args: argparse.Namespace, options: Any, quick: Any) -> int:
+    """The rest of :func:`_cmd_report`: the report, then (demo) the quick campaign linked from it."""
+    from .report.document import claims_text, make_report
+
     report = make_report(options)
     print(claims_text(report.claims, report.plant_description))
     if args.readme is not None:
@@ -314,12 +332,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
     print(f"{report.total_steps} steps in {report.loop_time:.1f} s of stepping ({report.total_steps / max(report.loop_time, 1e-9) / 1e3:.1f}k steps/s); "
           f"report in {report.wall_time:.1f} s -> {report.markdown_path}, {report.html_path}")
     if args.command == "demo" and not args.no_campaign:
-        from .campaign.demo import fly_quick, link_from_report
+        from .campaign.demo import link_from_report
 
-        if plant != "fmu":
+        if quick is None:
             print("note: the quick campaign needs the plant FMU (`cargo fmu build`); not flown", file=sys.stderr)
             return 0
-        result = fly_quick(args.out, args.fmu, args.plant_fmu, progress=not args.quiet, engine=engine)
+        result = quick.finish()
         link_from_report(args.out, result)
         print(f"quick campaign: {result.stored} runs -> {result.report} (linked from {report.markdown_path})")
     return 0
