@@ -199,15 +199,23 @@ fn build_with(root: &Path, opts: &BuildOptions, extras: compile::Extras) -> Resu
             p.zig_target()
         );
     }
-    // The native engine's extension beside the FMUs (engine.rs), after the rest of `.venv` and
-    // its bytecode (venv.rs).
-    let engine_root = root.to_path_buf();
-    let native = std::thread::spawn(move || {
+    // Beside the FMUs: the rest of `.venv` and its bytecode (venv.rs), and the native engine's
+    // extension (engine.rs), compiled at once (maturin is in), installed after the rest of `.venv`.
+    let venv_root = root.to_path_buf();
+    let venv_done = std::thread::spawn(move || -> Result<(), String> {
         if let Some(rest) = venv_rest {
             rest.finish()?;
         }
-        crate::venv::warm_bytecode(&engine_root);
-        engine::build(&engine_root)
+        crate::venv::warm_bytecode(&venv_root);
+        Ok(())
+    });
+    let engine_root = root.to_path_buf();
+    let native = std::thread::spawn(move || {
+        let wheel = engine::compile(&engine_root);
+        venv_done
+            .join()
+            .unwrap_or_else(|_| Err("setting up .venv panicked".into()))?;
+        engine::install(&engine_root, &wheel?)
     });
     let built = compile::compile(root, &plan, extras);
     let native = native

@@ -6,7 +6,8 @@
 //! from the one installed last (a copy kept as `.venv/.hoverload-engine.whl`), so a build that
 //! changed nothing costs cargo's up-to-date check and maturin's packaging (~1 s). It is compiled in
 //! the `engine` profile (release without whole-program LTO, Cargo.toml), in a thread beside the
-//! FMUs' compilation (whose fat-LTO link leaves a core idle).
+//! FMUs' compilation (whose fat-LTO link leaves a core idle) and beside the rest of `.venv`'s
+//! set-up, which only its installation waits for.
 
 use crate::process::run;
 use std::path::{Path, PathBuf};
@@ -14,6 +15,13 @@ use std::process::Command;
 
 /// Build the extension's wheel and install it into `.venv` when it changed.
 pub fn build(root: &Path) -> Result<(), String> {
+    let wheel = compile(root)?;
+    install(root, &wheel)
+}
+
+/// Build the extension's wheel (maturin: only `.venv`'s maturin and interpreter are needed, not
+/// the rest of its packages); returns its path.
+pub fn compile(root: &Path) -> Result<PathBuf, String> {
     let maturin = root.join(".venv/bin/maturin");
     if !maturin.exists() {
         return Err(format!(
@@ -35,9 +43,13 @@ pub fn build(root: &Path) -> Result<(), String> {
             .env("CARGO_TERM_PROGRESS_WHEN", "never"),
         "maturin build (the native engine, engine/python)",
     )?;
-    let wheel = newest_wheel(&wheels)?;
+    newest_wheel(&wheels)
+}
+
+/// Install `wheel` into `.venv` (uv, no dependencies) unless it is the one installed last.
+pub fn install(root: &Path, wheel: &Path) -> Result<(), String> {
     let installed = root.join(".venv/.hoverload-engine.whl");
-    let bytes = std::fs::read(&wheel).map_err(|e| format!("{}: {e}", wheel.display()))?;
+    let bytes = std::fs::read(wheel).map_err(|e| format!("{}: {e}", wheel.display()))?;
     if std::fs::read(&installed).ok().as_deref() == Some(bytes.as_slice()) {
         return Ok(());
     }
@@ -52,7 +64,7 @@ pub fn build(root: &Path) -> Result<(), String> {
                 "--python",
             ])
             .arg(crate::venv::python(root))
-            .arg(&wheel),
+            .arg(wheel),
         "install the native engine into .venv",
     )?;
     std::fs::write(&installed, bytes).map_err(|e| format!("{}: {e}", installed.display()))
