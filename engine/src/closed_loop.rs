@@ -14,6 +14,11 @@
 //! record's column list and the components' variable names), so the loop knows no variable
 //! names: an FMU with more outputs, flown by a master with more record columns, is flown alike.
 //! A status above Warning ends the chunk with a [`Failure`] naming the step, the FMU and the call.
+//!
+//! [`Suspect`] is the native side of the master's divergence watch: the watch (Python) may end a
+//! run only after a chunk holding a row with a non-finite value in its columns or |z| above its
+//! bound, so [`fly_watched`] flies chunk after chunk and hands back only such a chunk, for the
+//! watch to look at; the watch is not called for the others (the same stop, fewer calls).
 
 use crate::abi::Instance;
 
@@ -275,6 +280,75 @@ pub fn fly(
     Ok(k1 - k0)
 }
 
+/// What the divergence watch can stop a run for (see the module comment): a non-finite value in
+/// one of `cols`, or |row\[z\]| > `z_max` (a NaN z counts, as it is non-finite).
+#[derive(Debug, Clone, Default)]
+pub struct Suspect {
+    pub cols: Vec<usize>,
+    pub z: usize,
+    pub z_max: f64,
+}
+
+impl Suspect {
+    /// Every column inside a row of `width`.
+    pub fn check(&self, width: usize) -> Result<(), String> {
+        match self.cols.iter().chain([&self.z]).find(|&&c| c >= width) {
+            Some(c) => Err(format!("watched column {c} outside the row of {width}")),
+            None if self.z_max.is_nan() => Err("the watched bound of |z| is NaN".into()),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether a row of `rows` (rows of `width` values) is one the watch may stop the run for.
+    pub fn any(&self, rows: &[f64], width: usize) -> bool {
+        rows.chunks_exact(width).any(|r| {
+            let z = r[self.z].abs();
+            z.is_nan() || z > self.z_max || self.cols.iter().any(|&c| !r[c].is_finite())
+        })
+    }
+}
+
+/// How [`fly_watched`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Watched {
+    /// Every step to `k1` flown, no row suspect.
+    Done,
+    /// Stopped at the end `k` of the first chunk (steps `k - every..k`, or from `k0`) with a
+    /// suspect row: the watch decides.
+    Suspect(usize),
+}
+
+/// [`fly`] of `k0..k1` in chunks that end at the multiples of `every` (and at `k1`), as the
+/// master's loop calls its watch; returns after the first chunk with a row that `suspect` flags
+/// (see [`Watched`]). `record` receives the rows as in [`fly`].
+#[allow(clippy::too_many_arguments)]
+pub fn fly_watched(
+    controller: &mut Instance,
+    plant: &mut Instance,
+    w: &Wiring,
+    s: &Schedule,
+    scratch: &mut Scratch,
+    row: &mut [f64],
+    record: &mut [f64],
+    k0: usize,
+    k1: usize,
+    every: usize,
+    suspect: &Suspect,
+) -> Result<Watched, Failure> {
+    let every = every.max(1);
+    let mut a = k0;
+    while a < k1 {
+        let b = k1.min((a / every + 1) * every);
+        let rows = &mut record[(a - k0) * w.width..(b - k0) * w.width];
+        fly(controller, plant, w, s, scratch, row, rows, a, b)?;
+        if suspect.any(rows, w.width) {
+            return Ok(Watched::Suspect(b));
+        }
+        a = b;
+    }
+    Ok(Watched::Done)
+}
+
 /// The floor of the benchmark: the same FMU calls as [`fly`] for `steps` steps of `h` from
 /// `t0`, the two FMUs connected directly (no row, no record, no noise, the controller's other
 /// inputs as the row holds them). What the master adds to this is its own cost.
@@ -352,6 +426,24 @@ mod tests {
                 .unwrap_err()
                 .contains("1 value references for 2 columns")
         );
+    }
+
+    #[test]
+    fn the_suspect_rows_are_those_the_watch_could_stop_for() {
+        let s = Suspect {
+            cols: vec![0, 2],
+            z: 2,
+            z_max: 100.0,
+        };
+        let width = 3;
+        assert!(!s.any(&[0.0, f64::NAN, 5.0, 1.0, 2.0, -100.0], width)); // column 1 is not watched
+        assert!(s.any(&[0.0, 0.0, 100.5], width));
+        assert!(s.any(&[0.0, 0.0, -100.5], width));
+        assert!(s.any(&[f64::INFINITY, 0.0, 0.0], width));
+        assert!(s.any(&[0.0, 0.0, f64::NAN], width));
+        assert!(!s.any(&[], width));
+        assert!(s.check(3).is_ok());
+        assert!(s.check(2).unwrap_err().contains("column 2"));
     }
 
     #[test]

@@ -7,11 +7,13 @@
 //! - `Flight`: one flight's wiring (row columns and value references), schedule (grid, steps,
 //!   reference, noise, drawn in Python) and row; `fly(controller, plant, out, k0, k1)` flies steps
 //!   `k0..k1` without the GIL and copies their rows into `out` (a view into the record buffer);
+//!   `fly_watched` does the same in chunks and stops after the first chunk with a row the
+//!   divergence watch could stop the run for (`closed_loop::Suspect`);
 //!   `floor` is the benchmark's floor (the same FMU calls, nothing of the master).
 //!
 //! No `unsafe` here: buffers are read and written through PyO3's safe copies.
 
-use engine::closed_loop::{self, Call, Failure, Port, Schedule, Scratch, Who, Wiring};
+use engine::closed_loop::{self, Call, Failure, Port, Schedule, Scratch, Suspect, Watched, Who, Wiring};
 use engine::{Instance, Library, Version};
 use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -185,6 +187,28 @@ struct Flight {
     chunk: Vec<f64>,
 }
 
+impl Flight {
+    /// `out` as the writable float64 buffer of the rows `k0..k1`, the scratch chunk sized for them.
+    fn out_buffer(&mut self, out: &Bound<'_, PyAny>, k0: usize, k1: usize) -> PyResult<PyBuffer<f64>> {
+        if k0 > k1 || k1 > self.schedule.steps() {
+            return Err(PyValueError::new_err(format!(
+                "steps {k0}..{k1} outside 0..{}",
+                self.schedule.steps()
+            )));
+        }
+        let out = PyBuffer::<f64>::get(out)?;
+        let width = self.wiring.width;
+        if out.item_count() != (k1 - k0) * width || out.readonly() {
+            return Err(PyValueError::new_err(format!(
+                "out must be a writable buffer of {} x {width} float64",
+                k1 - k0
+            )));
+        }
+        self.chunk.resize((k1 - k0) * width, 0.0);
+        Ok(out)
+    }
+}
+
 #[pymethods]
 impl Flight {
     /// `ports`: (value references, row columns) of the controller's inputs, real outputs, Boolean
@@ -272,21 +296,7 @@ impl Flight {
         k0: usize,
         k1: usize,
     ) -> PyResult<Option<FailureTuple>> {
-        if k0 > k1 || k1 > self.schedule.steps() {
-            return Err(PyValueError::new_err(format!(
-                "steps {k0}..{k1} outside 0..{}",
-                self.schedule.steps()
-            )));
-        }
-        let out = PyBuffer::<f64>::get(out)?;
-        let width = self.wiring.width;
-        if out.item_count() != (k1 - k0) * width || out.readonly() {
-            return Err(PyValueError::new_err(format!(
-                "out must be a writable buffer of {} x {width} float64",
-                k1 - k0
-            )));
-        }
-        self.chunk.resize((k1 - k0) * width, 0.0);
+        let out = self.out_buffer(out, k0, k1)?;
         let (c, p) = (&mut controller.inst, &mut plant.inst);
         let Flight {
             wiring,
@@ -299,6 +309,50 @@ impl Flight {
             py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, k0, k1));
         out.copy_from_slice(py, chunk)?;
         Ok(result.err().map(failure_tuple))
+    }
+
+    /// [`fly`](Self::fly) of `k0..k1` in chunks ending at the multiples of `every`, stopping after
+    /// the first chunk with a row that `watched` = (columns, z column, bound of |z|) flags
+    /// (`closed_loop::fly_watched`). Returns `(k, suspect, None)`: the rows before `k` are in
+    /// `out`, and `suspect` says that the chunk ending at `k` holds a flagged row (else `k = k1`);
+    /// or `(k, False, failure)` of the failed call at step `k`.
+    #[allow(clippy::too_many_arguments)]
+    fn fly_watched(
+        &mut self,
+        py: Python<'_>,
+        mut controller: PyRefMut<'_, Fmu>,
+        mut plant: PyRefMut<'_, Fmu>,
+        out: &Bound<'_, PyAny>,
+        k0: usize,
+        k1: usize,
+        every: usize,
+        watched: (Vec<usize>, usize, f64),
+    ) -> PyResult<(usize, bool, Option<FailureTuple>)> {
+        let out = self.out_buffer(out, k0, k1)?;
+        let (cols, z, z_max) = watched;
+        let suspect = Suspect { cols, z, z_max };
+        suspect
+            .check(self.wiring.width)
+            .map_err(PyValueError::new_err)?;
+        let (c, p) = (&mut controller.inst, &mut plant.inst);
+        let Flight {
+            wiring,
+            schedule,
+            scratch,
+            row,
+            chunk,
+        } = self;
+        let result = py.detach(|| {
+            closed_loop::fly_watched(
+                c, p, wiring, schedule, scratch, row, chunk, k0, k1, every, &suspect,
+            )
+        });
+        out.copy_from_slice(py, chunk)?;
+        Ok(match result {
+            Ok(Watched::Done) => (k1, false, None),
+            Ok(Watched::Suspect(k)) => (k, true, None),
+            Err(f) => (f.k, false, Some(failure_tuple(f))),
+        })
     }
 
     /// The benchmark's floor: `steps` steps of `h` from `t0` with the two FMUs connected directly

@@ -86,11 +86,13 @@ __all__ = [
     "FMUInterfaceError",
     "SimulationError",
     "RunStopped",
+    "WatchBounds",
     "Rig",
     "Run",
     "fixed_grid",
     "refined_grid",
     "fly",
+    "fly_columns",
     "run_closed_loop",
     "write_csv",
     "write_run",
@@ -286,7 +288,25 @@ class Run:
 
 ProgressCallback = Callable[[int, int], None]
 Watch = Callable[[np.ndarray], "str | None"]
-"""``watch(rows)``: rows of the chunk just flown (columns as :data:`RECORD_FIELDS`); a message ends the run."""
+"""``watch(rows)``: rows of the chunk just flown (columns as :data:`RECORD_FIELDS`); a message ends the run.
+A watch may say what it can end a run for in a ``bounds`` attribute (:class:`WatchBounds`): an engine
+may then skip calling it for a chunk with no such row (the native engine flags those rows in Rust)."""
+
+
+@dataclass(frozen=True)
+class WatchBounds:
+    """A watch returns a message only for a chunk with a row that has a non-finite value in one of
+    ``columns`` or |row[z]| > ``z_max`` (or a NaN there): the chunks an engine must show it."""
+
+    columns: tuple[int, ...]
+    """Record columns (:data:`RECORD_FIELDS` order) that must stay finite."""
+    z: int
+    """The record column whose magnitude is bounded."""
+    z_max: float
+
+    def native(self) -> tuple[list[int], int, float]:
+        """As ``hoverload_engine.Flight.fly_watched`` takes them."""
+        return list(self.columns), self.z, self.z_max
 
 
 class Rig:
@@ -431,7 +451,11 @@ def _plan(scenario: Scenario, lname: str, step: float, grid: Sequence[float] | N
 
 
 class _Rows:
-    """The row buffer both components are connected to, and the record's rows (one copy per step)."""
+    """The row buffer both components are connected to, and the record's rows (one copy per step).
+
+    :meth:`of` keeps one per rig and hands it to the rig's next flight (``buf`` its first ``n`` rows):
+    a campaign worker then writes its runs into the same memory instead of mapping and faulting in a
+    new record buffer (8 MB at 1 ms) for each run.  A record or a column taken out of it is a copy."""
 
     def __init__(self, n: int) -> None:
         width = len(RECORD_FIELDS)
@@ -440,8 +464,19 @@ class _Rows:
         self.ctrl_in = (ctypes.c_double * len(_CTRL_IN_ORDER)).from_buffer(row, 8 * _CTRL_IN_AT)
         self.ctrl_out = (ctypes.c_double * 6).from_buffer(row, 8 * _CTRL_OUT_AT)
         self.thrust = (ctypes.c_double * 1).from_buffer(row, 8 * _COL["thrust"])
-        self.buf = np.empty((n, width), dtype=np.float64)
+        self._all = np.empty((n, width), dtype=np.float64)
+        self.buf = self._all
         self.stride = 8 * width
+
+    @classmethod
+    def of(cls, rig: Any, n: int) -> _Rows:
+        """The rows of ``rig``'s next flight of ``n`` steps (its kept buffer when large enough)."""
+        rows: _Rows | None = getattr(rig, "_rows", None)
+        if rows is None or rows._all.shape[0] < n:
+            rows = cls(n)
+            rig._rows = rows
+        rows.buf = rows._all[:n]
+        return rows
 
     def record(self, ts: Sequence[float] | np.ndarray, hs: Sequence[float] | np.ndarray, k: int) -> np.ndarray:
         """The first ``k`` rows as a :data:`RECORD_DTYPE` record (time and step columns filled here;
@@ -544,7 +579,7 @@ def fly(
         from .engines import open_rig
 
         rig = open_rig(engine, plant, controller_fmu, plant_fmu, plant_interface)
-    rows = _Rows(plan.n)
+    rows = _Rows(plan.n) if own else _Rows.of(rig, plan.n)
     try:
         rig.start(rows, plan)
         t0 = perf_counter()
@@ -553,9 +588,7 @@ def fly(
         fmu_log = [f"controller: {line}" for line in rig.controller.log_lines(min_status=1)]
         fmu_log += [f"plant: {line}" for line in rig.plant.log_lines(min_status=1)]
     except SimulationError as error:
-        k = getattr(error, "steps_flown", 0)
-        error.record = rows.record(plan.arrays["ts"], plan.arrays["hs"], k)  # type: ignore[attr-defined]
-        error.time = float(plan.arrays["ts"][min(k, plan.n - 1)])  # type: ignore[attr-defined]
+        _flown_before(error, rows, plan)
         raise
     finally:
         if own:
@@ -568,6 +601,36 @@ def fly(
         companion=companion, controller_parameters=plan.cparams, plant_parameters=plan.pparams, fmu_log=fmu_log,
         engine=rig.engine,
     )
+
+
+def _flown_before(error: SimulationError, rows: _Rows, plan: _Plan) -> None:
+    """Attach to a failed or stopped run's error the rows flown (``record``) and its step's time (``time``)."""
+    k = getattr(error, "steps_flown", 0)
+    error.record = rows.record(plan.arrays["ts"], plan.arrays["hs"], k)  # type: ignore[attr-defined]
+    error.time = float(plan.arrays["ts"][min(k, plan.n - 1)])  # type: ignore[attr-defined]
+
+
+def fly_columns(scenario: Scenario, law: str | int, names: Sequence[str], *, rig: Any, step: float = 1e-3,
+                progress_every: int = 2000, watch: Watch | None = None) -> tuple[dict[str, np.ndarray], int]:
+    """:func:`fly` on a reused ``rig`` that returns only the record columns ``names`` (contiguous copies,
+    float64; ``time`` from the grid) and the number of steps, and makes no record: what a campaign run
+    needs for its metrics.  The values are the record's; a failed or stopped run raises as :func:`fly`
+    does, its ``record`` attached."""
+    unknown = [n for n in names if n not in _COL]
+    if unknown:
+        raise ValueError(f"fly_columns: no record column {', '.join(map(repr, unknown))}")
+    plan = _plan(scenario, law_name(law), step, None, None, None, None, None)
+    rows = _Rows.of(rig, plan.n)
+    try:
+        rig.start(rows, plan)
+        rig.loop(rows, plan, None, progress_every, watch)
+    except SimulationError as error:
+        _flown_before(error, rows, plan)
+        raise
+    n = plan.n
+    columns = {name: plan.arrays["ts"][:n].copy() if name == "time" else rows.buf[:, _COL[name]].copy()
+               for name in names}
+    return columns, n
 
 
 def run_closed_loop(

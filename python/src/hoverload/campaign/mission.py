@@ -21,13 +21,13 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..fmi import FMIError, ParamValue, SimulationError, status_name
-from ..master import RECORD_FIELDS, Rig, Run, RunStopped, fly
+from ..master import RECORD_FIELDS, Rig, Run, RunStopped, WatchBounds, fly, fly_columns
 from ..scenarios import OBSERVERS, Scenario, SensorNoise
 from .design import Campaign, RunSpec
-from .verdicts import failed_row, run_row
+from .verdicts import RECORD_COLUMNS, failed_row, run_row
 
 __all__ = ["G", "DURATION", "PICKUP", "RELEASE", "Z_REF", "DIVERGED_Z", "mission_parameters", "mission_scenario",
-           "fly_run", "fly_run_record", "fly_mission", "diverged"]
+           "fly_run", "fly_run_record", "fly_mission", "diverged", "divergence_time"]
 
 G = 9.8
 """Gravitational acceleration of the plant and the controller (their default) [m/s2]."""
@@ -89,18 +89,28 @@ def _first_bad(rows: np.ndarray) -> int | None:
     return int(np.argmax(bad)) if bad.any() else None
 
 
-def diverged(rows: np.ndarray) -> str | None:
-    """The ``watch`` of a campaign run: a message if the chunk of rows diverged."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        calm = np.isfinite(rows.sum()) and np.abs(rows[:, _Z]).max(initial=0.0) <= DIVERGED_Z
-    if calm:  # the usual chunk, at a third of the cost: a finite sum has no non-finite term
-        return None
-    k = _first_bad(rows)
-    if k is None:
-        return None
-    z = rows[k, _Z]
-    what = f"|z| = {abs(z):.4g} m > {DIVERGED_Z:g} m" if np.isfinite(z) and abs(z) > DIVERGED_Z else "a non-finite output"
-    return f"diverged: {what} at t = {rows[k, 0]:.9g} s"
+class _Divergence:
+    """The ``watch`` of a campaign run: a message if the chunk of rows diverged (:func:`diverged`)."""
+
+    bounds = WatchBounds(tuple(_WATCHED), _Z, DIVERGED_Z)
+    """What it stops a run for (the native engine calls it only for a chunk with such a row)."""
+
+    def __call__(self, rows: np.ndarray) -> str | None:
+        with np.errstate(over="ignore", invalid="ignore"):
+            calm = np.isfinite(rows.sum()) and np.abs(rows[:, _Z]).max(initial=0.0) <= DIVERGED_Z
+        if calm:  # the usual chunk, at a third of the cost: a finite sum has no non-finite term
+            return None
+        k = _first_bad(rows)
+        if k is None:
+            return None
+        z = rows[k, _Z]
+        what = f"|z| = {abs(z):.4g} m > {DIVERGED_Z:g} m" if np.isfinite(z) and abs(z) > DIVERGED_Z else "a non-finite output"
+        return f"diverged: {what} at t = {rows[k, 0]:.9g} s"
+
+
+diverged = _Divergence()
+"""The ``watch`` of a campaign run: a message if the chunk of rows diverged: a non-finite output or
+|z| > :data:`DIVERGED_Z` (``bounds``)."""
 
 
 def divergence_time(record: np.ndarray) -> float:
@@ -117,29 +127,39 @@ def fly_mission(spec: RunSpec, campaign: Campaign, rig: Rig) -> Run:
 
 
 def fly_run(spec: RunSpec, campaign: Campaign, rig: Rig) -> dict[str, Any]:
-    """Fly one run and return its row; see the module docstring."""
-    return fly_run_record(spec, campaign, rig)[0]
+    """Fly one run and return its row; see the module docstring.  Only the columns of the metrics are
+    taken out of the flight (:func:`~hoverload.master.fly_columns`): the row is that of
+    :func:`fly_run_record`, bit for bit, without the cost of a record."""
+    try:
+        columns, steps = fly_columns(mission_scenario(spec, campaign), spec.law, RECORD_COLUMNS, rig=rig,
+                                     step=spec.values["step"], progress_every=500, watch=diverged)
+    except Exception as err:  # noqa: BLE001 - a run never stops the campaign; the row says what happened
+        return _failed(spec, err)[0]
+    return run_row(spec, columns, steps)
 
 
 def fly_run_record(spec: RunSpec, campaign: Campaign, rig: Rig) -> tuple[dict[str, Any], np.ndarray | None]:
     """Fly one run: its row and its record (the rows flown, for a failed run; None if unknown)."""
     try:
         run = fly_mission(spec, campaign, rig)
-    except RunStopped as stop:
-        record = getattr(stop, "record", None)
+    except Exception as err:  # noqa: BLE001 - a run never stops the campaign; the row says what happened
+        return _failed(spec, err)
+    return run_row(spec, run.record), run.record
+
+
+def _failed(spec: RunSpec, err: Exception) -> tuple[dict[str, Any], np.ndarray | None]:
+    """The row of a run that raised ``err``, and the rows it flew (None if unknown)."""
+    record = getattr(err, "record", None)
+    if isinstance(err, RunStopped):
         when = divergence_time(record) if record is not None else float("nan")
-        return failed_row(spec, "diverged", _first_line(str(stop)).split(": ", 1)[-1], when, record), record
-    except FMIError as err:
+        return failed_row(spec, "diverged", _first_line(str(err)).split(": ", 1)[-1], when, record), record
+    if isinstance(err, FMIError):
         detail = err.log[-1] if err.log else err.detail
         message = f"{err.call} -> {status_name(err.status)} at {err.where}" + (f": {detail}" if detail else "")
-        record = getattr(err, "record", None)
         return failed_row(spec, _status(err.status), message, getattr(err, "time", float("nan")), record), record
-    except SimulationError as err:
-        record = getattr(err, "record", None)
+    if isinstance(err, SimulationError):
         return failed_row(spec, "failed", _first_line(str(err)), getattr(err, "time", float("nan")), record), record
-    except Exception as err:  # noqa: BLE001 - a run never stops the campaign; the row says what happened
-        return failed_row(spec, "error", f"{type(err).__name__}: {_first_line(str(err))}", float("nan"), None), None
-    return run_row(spec, run.record), run.record
+    return failed_row(spec, "error", f"{type(err).__name__}: {_first_line(str(err))}", float("nan"), None), None
 
 
 def _status(status: int | None) -> str:

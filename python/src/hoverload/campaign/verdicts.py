@@ -76,8 +76,12 @@ METRIC_NAMES = ("peak_e_pickup", "peak_e_release", "back_pickup", "back_release"
                 "thrust_std_1", "thrust_std_2", "thrust_std_3", "chatter_1", "chatter_2", "chatter_3")
 
 
-def _in(t: np.ndarray, a: float, b: float) -> np.ndarray:
-    return (t >= a - _TOL * max(1.0, abs(a))) & (t < b - _TOL * max(1.0, abs(b)))
+def _in(t: np.ndarray, a: float, b: float) -> slice:
+    """The samples of increasing times ``t`` in ``[a, b)`` (to within a relative 1e-9) as a slice: the
+    same samples as the mask ``(t >= a - tol(a)) & (t < b - tol(b))``, without a pass over ``t``."""
+    lo = int(np.searchsorted(t, a - _TOL * max(1.0, abs(a)), side="left"))
+    hi = int(np.searchsorted(t, b - _TOL * max(1.0, abs(b)), side="left"))
+    return slice(lo, max(lo, hi))
 
 
 def _back(t: np.ndarray, e: np.ndarray, t0: float, t1: float) -> float:
@@ -90,9 +94,16 @@ def _back(t: np.ndarray, e: np.ndarray, t0: float, t1: float) -> float:
     return float(tt[last + 1] - t0) if last + 1 < tt.size else math.inf
 
 
-def metrics(record: np.ndarray, law: str) -> dict[str, float]:
-    """The metrics of a completed run's record (see the module docstring)."""
-    t, e = record["time"], record["z"] - record["z_ref"]
+RECORD_COLUMNS = ("time", "z", "z_ref", "saturated", "thrust", "mass", "m_hat")
+"""The record columns :func:`metrics` reads."""
+
+
+def metrics(record: Mapping[str, np.ndarray] | np.ndarray, law: str) -> dict[str, float]:
+    """The metrics of a completed run (see the module docstring) from its record, or from a mapping of
+    its :data:`RECORD_COLUMNS` (``saturated`` as bool or 0/1): the same values bit for bit, each
+    reduction running over the same contiguous samples (windows are slices of increasing times)."""
+    col = {n: np.ascontiguousarray(record[n]) for n in RECORD_COLUMNS}
+    t, e, thrust = col["time"], col["z"] - col["z_ref"], col["thrust"]
     (_, p0), (_, r0) = SEGMENTS[0], SEGMENTS[1]
     end = SEGMENTS[2][1]
     out = {
@@ -100,15 +111,15 @@ def metrics(record: np.ndarray, law: str) -> dict[str, float]:
         "peak_e_release": float(np.max(np.abs(e[_in(t, r0, end)]))),
         "back_pickup": _back(t, e, p0, r0),
         "back_release": _back(t, e, r0, end),
-        "saturated_fraction": float(np.mean(record["saturated"])),
+        "saturated_fraction": float(np.mean(col["saturated"].astype(np.bool_, copy=False))),
     }
     errors = []
     for j, (a, b) in enumerate(SEGMENTS, 1):
-        out[f"thrust_std_{j}"] = float(np.std(record["thrust"][_in(t, b - STD_WINDOW, b)]))
-        out[f"chatter_{j}"] = chatter(t, record["thrust"], a, b).relative
+        out[f"thrust_std_{j}"] = float(np.std(thrust[_in(t, b - STD_WINDOW, b)]))
+        out[f"chatter_{j}"] = chatter(t, thrust, a, b).relative
         w = _in(t, b - MASS_WINDOW, b)
-        m = record["mass"][w]
-        errors.append(float(np.max(np.abs(np.mean(record["m_hat"][w]) - m) / m)))
+        m = col["mass"][w]
+        errors.append(float(np.max(np.abs(np.mean(col["m_hat"][w]) - m) / m)))
     out["mass_error"] = max(errors) if law == "lrsmc" else math.nan
     return out
 
@@ -137,10 +148,14 @@ def _base(spec: RunSpec) -> dict[str, Any]:
     return row
 
 
-def run_row(spec: RunSpec, record: np.ndarray) -> dict[str, Any]:
-    """The row of a completed run."""
+def run_row(spec: RunSpec, record: Mapping[str, np.ndarray] | np.ndarray, steps: int | None = None) -> dict[str, Any]:
+    """The row of a completed run, from its record (or its :data:`RECORD_COLUMNS` and ``steps``)."""
     row = _base(spec)
-    row.update(status="ok", message="", fail_time=math.nan, steps=int(record.size))
+    if steps is None:
+        if not isinstance(record, np.ndarray):
+            raise TypeError("run_row: the steps of a run given by its columns must be given")
+        steps = int(record.size)
+    row.update(status="ok", message="", fail_time=math.nan, steps=int(steps))
     row.update(metrics(record, spec.law))
     row.update(verdicts(row))
     return row

@@ -353,16 +353,24 @@ class NativeRig:
         self._flight.set_row(row.tolist())
 
     def loop(self, rows: _Rows, plan: _Plan, progress: ProgressCallback | None, every: int, watch: Watch | None) -> int:
-        """:func:`hoverload.master._loop`, each chunk of ``every`` steps flown natively."""
+        """:func:`hoverload.master._loop`, each chunk of ``every`` steps flown natively.  A watch with
+        ``bounds`` (:class:`hoverload.master.WatchBounds`: what it can stop a run for) is called only
+        for a chunk that holds such a row, flagged in Rust; the run stops where the fmpy engine's does."""
         from ..master import _COL, RunStopped
 
         flight, n, buf = self._flight, plan.n, rows.buf
         ts_a, hs_a = plan.arrays["ts"], plan.arrays["hs"]
         ctrl, plant = self.controller.fmu.fmu, self.plant.fmu.fmu
         i_t, i_h = _COL["time"], _COL["step"]
-        for k0 in range(0, n, every):
-            k1 = min(n, k0 + every)
-            failed = flight.fly(ctrl, plant, buf[k0:k1], k0, k1)
+        bounds = getattr(watch, "bounds", None) if watch is not None else None
+        span = n if bounds is not None and progress is None else every
+        k0 = 0
+        while k0 < n:
+            k1 = min(n, k0 + span)
+            if bounds is None:
+                failed, k, suspect = flight.fly(ctrl, plant, buf[k0:k1], k0, k1), k1, watch is not None
+            else:
+                k, suspect, failed = flight.fly_watched(ctrl, plant, buf[k0:k1], k0, k1, every, bounds.native())
             if failed is not None:
                 k, who, role, status = failed
                 comp = self.controller if who == "controller" else self.plant
@@ -370,17 +378,19 @@ class NativeRig:
                 error = comp.error(comp.CALLS[role], status, where)
                 error.steps_flown = k  # type: ignore[attr-defined]
                 raise error
-            k = k1 - 1
-            if watch is not None:
-                chunk = buf[k0 : k + 1]
-                chunk[:, i_t] = ts_a[k0 : k + 1]
-                chunk[:, i_h] = hs_a[k0 : k + 1]
+            if suspect:
+                assert watch is not None
+                a = (k - 1) // every * every
+                chunk = buf[a:k]
+                chunk[:, i_t] = ts_a[a:k]
+                chunk[:, i_h] = hs_a[a:k]
                 if (reason := watch(chunk)) is not None:
-                    stopped = RunStopped(f"{plan.label} stopped at tc = {float(ts_a[k]):.9g} s: {reason}")
-                    stopped.steps_flown = k + 1  # type: ignore[attr-defined]
+                    stopped = RunStopped(f"{plan.label} stopped at tc = {float(ts_a[k - 1]):.9g} s: {reason}")
+                    stopped.steps_flown = k  # type: ignore[attr-defined]
                     raise stopped
             if progress is not None:
-                progress(k1, n)
+                progress(k, n)
+            k0 = k
         return n
 
     def floor(self, t0: float, h: float, steps: int) -> None:

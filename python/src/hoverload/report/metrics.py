@@ -87,6 +87,13 @@ def window_mask(time: np.ndarray, start: float, end: float) -> np.ndarray:
     return (time >= start - tol) & (time < end - tol)
 
 
+def window_slice(time: np.ndarray, start: float, end: float) -> slice:
+    """:func:`window_mask` of increasing times as a slice (the same samples, found by bisection)."""
+    tol = 1e-9 * max(1.0, abs(end))
+    lo = int(np.searchsorted(time, start - tol, side="left"))
+    return slice(lo, max(lo, int(np.searchsorted(time, end - tol, side="left"))))
+
+
 def settling_time(time: np.ndarray, e: np.ndarray, band: float, start: float, end: float) -> float | None:
     """Smallest T with ``|e| <= band`` on every sample of ``[start + T, end)``; ``None`` if never.
 
@@ -172,7 +179,7 @@ class Chatter:
 
 def chatter(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last: float = CHATTER_WINDOW,
             half_width: float = CHATTER_HALF_WIDTH) -> Chatter:
-    """SPEC 5's chatter of ``thrust`` over the segment ``[start, end)``.
+    """SPEC 5's chatter of ``thrust`` over the segment ``[start, end)`` (``time`` increasing).
 
     For each sample i of the segment, its centred moving mean is the mean of the segment's samples j
     with ``|t_j - t_i| <= half_width`` (i included).  The samples that count are those of the last
@@ -186,8 +193,8 @@ def chatter(time: np.ndarray, thrust: np.ndarray, start: float, end: float, last
     The moving means come from a cumulative sum over the samples from ``end - last - half_width`` on
     (of the thrust less its first value there, so the sums stay small): O(n).
     """
-    seg = window_mask(time, start, end)
-    t_seg, u_seg = time[seg], thrust[seg]
+    seg = window_slice(time, start, end)  # times increase: the window_mask samples, as views
+    t_seg, u_seg = time[seg], np.ascontiguousarray(thrust[seg])
     if t_seg.size == 0:
         return Chatter(float("nan"), float("nan"), float("nan"), 0)
     mean = float(np.mean(u_seg))
