@@ -13,7 +13,9 @@
 //!
 //! No `unsafe` here: buffers are read and written through PyO3's safe copies.
 
-use engine::closed_loop::{self, Call, Failure, Port, Schedule, Scratch, Suspect, Watched, Who, Wiring};
+use engine::closed_loop::{
+    self, Call, Failure, Port, Schedule, Scratch, Suspect, Watched, Who, Wiring,
+};
 use engine::{Instance, Library, Version};
 use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -189,7 +191,12 @@ struct Flight {
 
 impl Flight {
     /// `out` as the writable float64 buffer of the rows `k0..k1`, the scratch chunk sized for them.
-    fn out_buffer(&mut self, out: &Bound<'_, PyAny>, k0: usize, k1: usize) -> PyResult<PyBuffer<f64>> {
+    fn out_buffer(
+        &mut self,
+        out: &Bound<'_, PyAny>,
+        k0: usize,
+        k1: usize,
+    ) -> PyResult<PyBuffer<f64>> {
         if k0 > k1 || k1 > self.schedule.steps() {
             return Err(PyValueError::new_err(format!(
                 "steps {k0}..{k1} outside 0..{}",

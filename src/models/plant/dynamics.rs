@@ -199,7 +199,13 @@ pub fn mass_profile(p: &Params) -> ([(f64, f64); EVENTS], usize) {
 
 /// The vertical disturbance force d(t) [N], `d_ext` included.
 pub fn disturbance(t: f64, p: &Params, d_ext: f64) -> f64 {
-    p.d_bias + p.d_amplitude * math::sin(p.d_omega * t + p.d_phase) + d_ext
+    disturbance_with(&mut Memo::default(), t, p, d_ext)
+}
+
+/// [`disturbance`] with the sine taken from (and kept in) `memo`.
+#[inline]
+pub fn disturbance_with(memo: &mut Memo, t: f64, p: &Params, d_ext: f64) -> f64 {
+    p.d_bias + p.d_amplitude * memo.sin(p.d_omega * t + p.d_phase) + d_ext
 }
 
 /// The rotation matrix R of eq. 1 (body to earth, Z-Y-X Euler angles `phi`, `theta`, `psi`
@@ -294,37 +300,82 @@ impl Lag {
 ///
 /// (The stepping does not integrate T' but solves the lag exactly, see [`Lag`].)
 pub fn derivative(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
-    derivative_with(&mut Rotations::default(), t, y, m, inp, p)
+    derivative_with(&mut Memo::default(), t, y, m, inp, p)
 }
 
-/// The thrust axis of the last angles asked for: the stages of an RK4 sub-step (and the
-/// sub-steps of a step) often share the attitude (always while hovering without torques), and
-/// the axis costs three sin_cos. A hit returns the axis computed from bit-identical angles, so
-/// the result is exactly what [`thrust_axis`] would return.
-#[derive(Default)]
-pub struct Rotations {
-    last: Option<([u64; 3], [f64; 3])>,
+/// Values the plant computes again and again from the same inputs, kept by the bits of those
+/// inputs, so that a hit returns exactly what the computation would:
+///
+/// - the thrust axis of the last angles: the stages of an RK4 sub-step (and the sub-steps of a
+///   step) often share the attitude (always while hovering without torques), and the axis costs
+///   three sin_cos;
+/// - the disturbance's sine at its last two arguments: the two middle stages of a sub-step share
+///   their time, and the outputs at the end of a step take the time of its last stage;
+/// - the motor lag of the last sub-step length: an exp, an expm1 and a series of 18 divisions,
+///   the same every step on a fixed grid.
+///
+/// A cache, not a state: two plants with different memos are equal (`PartialEq`), and the FMU
+/// state does not hold it.
+#[derive(Debug, Clone, Default)]
+pub struct Memo {
+    axis: Option<([u64; 3], [f64; 3])>,
+    sines: [Option<(u64, f64)>; 2],
+    next_sine: usize,
+    lag: Option<([u64; 2], Lag)>,
 }
 
-impl Rotations {
+impl PartialEq for Memo {
+    fn eq(&self, _: &Memo) -> bool {
+        true // a cache never tells two plants apart
+    }
+}
+
+impl Memo {
     /// R(phi, theta, psi)*[0, 0, 1], computed only when the angles differ from the last call's.
     #[inline]
-    pub fn get(&mut self, phi: f64, theta: f64, psi: f64) -> &[f64; 3] {
+    pub fn axis(&mut self, phi: f64, theta: f64, psi: f64) -> &[f64; 3] {
         let key = [phi.to_bits(), theta.to_bits(), psi.to_bits()];
-        if self.last.as_ref().is_some_and(|(k, _)| *k != key) {
-            self.last = None;
+        if self.axis.as_ref().is_some_and(|(k, _)| *k != key) {
+            self.axis = None;
         }
         &self
-            .last
+            .axis
             .get_or_insert_with(|| (key, thrust_axis(phi, theta, psi)))
             .1
+    }
+
+    /// sin(x), computed only when x differs from both of the last two arguments.
+    #[inline]
+    pub fn sin(&mut self, x: f64) -> f64 {
+        let key = x.to_bits();
+        if let Some((_, v)) = self.sines.iter().flatten().find(|(k, _)| *k == key) {
+            return *v;
+        }
+        let v = math::sin(x);
+        self.sines[self.next_sine] = Some((key, v));
+        self.next_sine ^= 1;
+        v
+    }
+
+    /// [`Lag::over`]`(dt, motor_tau)`, computed only when either differs from the last call's.
+    #[inline]
+    pub fn lag(&mut self, dt: f64, motor_tau: f64) -> Lag {
+        let key = [dt.to_bits(), motor_tau.to_bits()];
+        match self.lag {
+            Some((k, lag)) if k == key => lag,
+            _ => {
+                let lag = Lag::over(dt, motor_tau);
+                self.lag = Some((key, lag));
+                lag
+            }
+        }
     }
 }
 
 /// [`derivative`] with the rotation matrix taken from (and kept in) `rot`.
 #[inline]
 pub fn derivative_with(
-    rot: &mut Rotations,
+    rot: &mut Memo,
     t: f64,
     y: &State,
     m: f64,
@@ -332,9 +383,9 @@ pub fn derivative_with(
     p: &Params,
 ) -> State {
     let thrust = acting_thrust(y, inp, p);
-    let axis = rot.get(y[PHI], y[THETA], y[PSI]);
+    let axis = *rot.axis(y[PHI], y[THETA], y[PSI]);
     let f = [axis[0] * thrust, axis[1] * thrust, axis[2] * thrust];
-    let d = disturbance(t, p, inp.d_ext);
+    let d = disturbance_with(rot, t, p, inp.d_ext);
     let (wx, wy, wz) = (y[WX], y[WY], y[WZ]);
     let mut dy = [0.0; N];
     dy[X] = y[VX];
@@ -380,14 +431,14 @@ pub fn resting(t: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> bool {
 /// [`Lag::over`]`(dt, motor_tau)` and the sub-step ends on the exact lag response.
 pub fn rk4_substep(t: f64, dt: f64, y: &State, m: f64, inp: &Inputs, p: &Params) -> State {
     let lag = (p.motor_tau > 0.0).then(|| Lag::over(dt, p.motor_tau));
-    rk4_substep_with(&mut Rotations::default(), t, dt, y, m, inp, p, lag.as_ref())
+    rk4_substep_with(&mut Memo::default(), t, dt, y, m, inp, p, lag.as_ref())
 }
 
 /// [`rk4_substep`] with the rotation matrices shared through `rot` (same result) and the lag
 /// of the sub-step computed by the caller (`Some` exactly when motor_tau > 0).
 #[allow(clippy::too_many_arguments)]
 pub fn rk4_substep_with(
-    rot: &mut Rotations,
+    rot: &mut Memo,
     t: f64,
     dt: f64,
     y: &State,
@@ -514,13 +565,13 @@ pub fn advance(
     inp: &Inputs,
     p: &Params,
 ) -> Result<(State, u64), StepError> {
-    advance_with(&mut Rotations::default(), t0, t1, y0, inp, p)
+    advance_with(&mut Memo::default(), t0, t1, y0, inp, p)
 }
 
 /// [`advance`] with the rotation matrices shared through `rot` (same result); `rot` then holds
 /// the matrix of the last attitude, which the outputs at `t1` can reuse.
 pub fn advance_with(
-    rot: &mut Rotations,
+    rot: &mut Memo,
     t0: f64,
     t1: f64,
     y0: &State,
@@ -555,7 +606,7 @@ pub fn advance_with(
         }
         let n = substeps(span, p.internal_step);
         let dt = span / n as f64;
-        let lag = (p.motor_tau > 0.0).then(|| Lag::over(dt, p.motor_tau));
+        let lag = (p.motor_tau > 0.0).then(|| rot.lag(dt, p.motor_tau));
         for i in 0..n {
             let t = a + i as f64 * dt;
             y = rk4_substep_with(rot, t, dt, &y, m, inp, p, lag.as_ref());
@@ -578,12 +629,12 @@ pub fn advance_with(
 /// The output `az` at time `t`: the vertical acceleration of state `y` with the held inputs,
 /// 0 while the vehicle rests on the ground.
 pub fn vertical_acceleration(t: f64, y: &State, inp: &Inputs, p: &Params) -> f64 {
-    vertical_acceleration_with(&mut Rotations::default(), t, y, inp, p)
+    vertical_acceleration_with(&mut Memo::default(), t, y, inp, p)
 }
 
 /// [`vertical_acceleration`] with the rotation matrix taken from (and kept in) `rot`.
 pub fn vertical_acceleration_with(
-    rot: &mut Rotations,
+    rot: &mut Memo,
     t: f64,
     y: &State,
     inp: &Inputs,
@@ -608,7 +659,7 @@ pub fn vertical_acceleration_with(
 /// The state derivative in the ground mode `on_ground`: resting, the vertical channel is held
 /// (z' = vz' = 0); x, y and the attitude move as in free flight, as in [`rk4_substep`].
 pub fn derivative_in_mode(
-    rot: &mut Rotations,
+    rot: &mut Memo,
     t: f64,
     y: &State,
     m: f64,

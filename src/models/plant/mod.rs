@@ -63,6 +63,9 @@ pub struct QuadrotorPlant {
     pub state: State,
     /// Hidden, Model Exchange only: the discrete states.
     pub me: Discrete,
+    /// Co-Simulation's cache of values recomputed from the same inputs step after step (see
+    /// [`dynamics::Memo`]): not a state, never serialized, equal in any two plants.
+    pub memo: dynamics::Memo,
 }
 
 /// The discrete states of Model Exchange (Co-Simulation resolves both inside its step).
@@ -91,12 +94,12 @@ impl QuadrotorPlant {
 
     /// Set the outputs from the state at time `t` and the held inputs.
     fn set_outputs(&mut self, t: f64) {
-        self.set_outputs_with(t, &mut dynamics::Rotations::default());
+        self.set_outputs_with(t, &mut dynamics::Memo::default());
     }
 
     /// [`QuadrotorPlant::set_outputs`] reusing the rotation matrix of the step just taken: the
     /// mass m(t) and the ground mode as the Co-Simulation step resolves them.
-    fn set_outputs_with(&mut self, t: f64, rot: &mut dynamics::Rotations) {
+    fn set_outputs_with(&mut self, t: f64, rot: &mut dynamics::Memo) {
         let m = dynamics::mass(t, &self.params);
         let rest = dynamics::resting(t, &self.state, m, &self.inputs, &self.params);
         self.fill_outputs(t, m, rest, rot);
@@ -104,7 +107,7 @@ impl QuadrotorPlant {
 
     /// The outputs and the calculated locals from the state at `t` with mass `m` and the
     /// ground mode `on_ground` (`az` is the derivative of vz: 0 while resting).
-    fn fill_outputs(&mut self, t: f64, m: f64, on_ground: bool, rot: &mut dynamics::Rotations) {
+    fn fill_outputs(&mut self, t: f64, m: f64, on_ground: bool, rot: &mut dynamics::Memo) {
         let (y, p, inp) = (&self.state, &self.params, &self.inputs);
         let der = dynamics::derivative_in_mode(rot, t, y, m, on_ground, inp, p);
         self.outputs = Outputs {
@@ -122,7 +125,7 @@ impl QuadrotorPlant {
             omega_y: y[dynamics::WY],
             omega_z: y[dynamics::WZ],
             mass: m,
-            d: dynamics::disturbance(t, p, inp.d_ext),
+            d: dynamics::disturbance_with(rot, t, p, inp.d_ext),
             der,
             indicators: dynamics::event_indicators(t, y, m, on_ground, inp, p),
         };
@@ -186,7 +189,7 @@ impl Model for QuadrotorPlant {
 
     fn do_step(&mut self, time: f64, h: f64, ctx: &mut StepContext<'_>) -> StepOutcome {
         let t1 = time + h;
-        let mut rot = dynamics::Rotations::default();
+        let mut rot = std::mem::take(&mut self.memo);
         let (y, _) = match dynamics::advance_with(
             &mut rot,
             time,
@@ -225,6 +228,7 @@ impl Model for QuadrotorPlant {
         }
         self.state = y;
         self.set_outputs_with(t1, &mut rot);
+        self.memo = rot;
         StepOutcome::Completed
     }
 
@@ -302,7 +306,7 @@ impl ModelExchange for QuadrotorPlant {
 
     fn derivatives(&self, time: f64, dx: &mut [f64]) {
         let d = dynamics::derivative_in_mode(
-            &mut dynamics::Rotations::default(),
+            &mut dynamics::Memo::default(),
             time,
             &self.state,
             self.me.mass,
@@ -327,7 +331,7 @@ impl ModelExchange for QuadrotorPlant {
 
     fn refresh(&mut self, time: f64) {
         let Discrete { mass, on_ground } = self.me;
-        self.fill_outputs(time, mass, on_ground, &mut dynamics::Rotations::default());
+        self.fill_outputs(time, mass, on_ground, &mut dynamics::Memo::default());
     }
 
     fn update_discrete_states(&mut self, time: f64, ctx: &mut StepContext<'_>) -> EventUpdate {
