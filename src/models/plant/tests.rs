@@ -1381,3 +1381,89 @@ fn a_step_needing_too_many_substeps_is_refused_at_once() {
         }
     );
 }
+
+/// A small deterministic generator (xorshift64*), so the memo test needs no dependency.
+fn uniform(seed: &mut u64, lo: f64, hi: f64) -> f64 {
+    *seed ^= *seed >> 12;
+    *seed ^= *seed << 25;
+    *seed ^= *seed >> 27;
+    let u = (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+    lo + (hi - lo) * u
+}
+
+#[test]
+fn the_memo_kept_across_steps_changes_no_bit() {
+    // Random vehicles with lag, disturbance, tilt, torques and payload events, flown on random
+    // grids (fixed and varying steps): the plant keeps its Memo from step to step, and each step
+    // is recomputed with a fresh one (what every step did before the memo persisted). Every state
+    // and output must be bit-identical, also after a get/set-state style clone mid-flight.
+    let mut seed = 0x5eed_1234_abcd_0001u64;
+    for case in 0..40 {
+        let mut p = Params::default();
+        p.m_start = uniform(&mut seed, 0.5, 4.0);
+        p.thrust_max = uniform(&mut seed, 20.0, 80.0);
+        p.motor_tau = if case % 3 == 0 {
+            0.0
+        } else {
+            uniform(&mut seed, 1e-3, 0.08)
+        };
+        p.d_amplitude = if case % 4 == 1 {
+            0.0
+        } else {
+            uniform(&mut seed, 0.0, 8.0)
+        };
+        p.d_omega = uniform(&mut seed, 0.0, 6.0);
+        p.d_phase = uniform(&mut seed, -1.0, 1.0);
+        p.load_time[0] = uniform(&mut seed, 0.5, 2.0);
+        p.load_delta[0] = uniform(&mut seed, 0.0, 1.0);
+        let fixed = case % 2 == 0;
+        let h = [1e-3, 2e-3, 5e-3, 1e-2, 2e-2][case % 5];
+        let mut kept = QuadrotorPlant {
+            params: p,
+            ..QuadrotorPlant::default()
+        };
+        kept.starts.phi = uniform(&mut seed, -0.2, 0.2);
+        kept.inputs = Inputs {
+            thrust: uniform(&mut seed, 0.0, 60.0),
+            tau_x: if case % 5 == 2 {
+                0.0
+            } else {
+                uniform(&mut seed, -0.01, 0.01)
+            },
+            tau_y: 0.0,
+            tau_z: 0.0,
+            d_ext: 0.0,
+        };
+        kept.state = kept.start_state();
+        let mut t = 0.0;
+        for k in 0..400 {
+            let step = if fixed {
+                h
+            } else {
+                h * uniform(&mut seed, 0.3, 1.7)
+            };
+            if k % 50 == 7 {
+                kept.inputs.thrust = uniform(&mut seed, 0.0, 60.0);
+            }
+            let mut fresh = kept.clone();
+            fresh.memo = dynamics::Memo::default();
+            let mut log = Log::default();
+            let a = with_ctx(&mut log, |ctx| kept.do_step(t, step, ctx));
+            let b = with_ctx(&mut log, |ctx| fresh.do_step(t, step, ctx));
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {case}, step {k}");
+            let bits = |x: &QuadrotorPlant| {
+                let o = &x.outputs;
+                let mut v: Vec<u64> = x.state.iter().map(|s| s.to_bits()).collect();
+                v.extend([o.z, o.vz, o.az, o.mass, o.d, o.phi].map(f64::to_bits));
+                v.extend(o.der.iter().map(|d| d.to_bits()));
+                v
+            };
+            assert_eq!(
+                bits(&kept),
+                bits(&fresh),
+                "case {case}, step {k} at t = {t}"
+            );
+            t += step;
+        }
+    }
+}
