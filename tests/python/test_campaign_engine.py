@@ -135,6 +135,35 @@ def test_failed_and_diverged_runs_are_rows(controller_fmu: Path, plant_fmu: Path
                 assert "thrust_min = 1000 > thrust_max" in row["message"] and row["fail_time"] == 0.0
 
 
+@pytest.mark.parametrize("engine", ["fmpy", "native"])
+def test_a_run_flown_for_its_columns_has_the_row_of_its_record(engine: str, controller_fmu: Path,
+                                                               plant_fmu: Path) -> None:
+    """fly_run takes only the metrics' columns out of the flight (no record); its rows equal those computed
+    from the whole record (fly_run_record), field for field, for completed, diverged and refused runs."""
+    import math
+
+    from hoverload.campaign.mission import fly_run, fly_run_record
+    from hoverload.engines import open_rig
+
+    text = SMALL.replace("points = 4", "points = 2")
+    campaigns = (parse(text, "plain.toml"),
+                 parse(text.replace("[base]", "[plant]\nd_bias = 200.0\n\n[base]"), "diverging.toml"),
+                 parse(text.replace("[base]", "[controller]\nthrust_min = 1000.0\n\n[base]"), "refused.toml"))
+    statuses = set()
+    with open_rig(engine, "fmu", controller_fmu, plant_fmu) as rig:
+        for campaign in campaigns:
+            for spec in campaign.runs()[:3]:
+                lean = fly_run(spec, campaign, rig)
+                full, _ = fly_run_record(spec, campaign, rig)
+                statuses.add(lean["status"])
+                assert lean.keys() == full.keys()
+                for key, value in lean.items():
+                    other = full[key]
+                    same = value == other or (isinstance(value, float) and math.isnan(value) and math.isnan(other))
+                    assert same, (campaign.name, spec.index, key, value, other)
+    assert statuses == {"ok", "diverged", "fmi2Error"}
+
+
 def test_a_bad_campaign_file_is_refused_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text(SMALL.replace("0.002, 0.005]", "0.002, 0.0]"))

@@ -122,6 +122,39 @@ def test_a_diverging_run_stops_alike_and_a_reused_rig_flies_on(controller_fmu: P
     _same_record(fresh.record, again.record)
 
 
+def test_a_watch_with_bounds_is_called_only_for_suspect_chunks_and_stops_where_it_would(controller_fmu: Path,
+                                                                                        plant_fmu: Path) -> None:
+    """The campaign's watch declares its bounds: the native engine then calls it only for a chunk with a
+    row it flags in Rust, and stops at the same row, with the same message and record, as the same watch
+    without bounds (called after every chunk) and as the fmpy engine (step 15 of 20 s flies into |z| > 100)."""
+    calls: dict[str, int] = {"plain": 0, "bounded": 0}
+
+    def plain(rows: np.ndarray) -> str | None:
+        calls["plain"] += 1
+        return diverged(rows)
+
+    class Bounded:
+        bounds = diverged.bounds
+
+        def __call__(self, rows: np.ndarray) -> str | None:
+            calls["bounded"] += 1
+            return diverged(rows)
+
+    kwargs = dict(step=1e-3, duration=20.0, plant_parameters={"d_bias": 200.0}, progress_every=500)
+    stopped = {}
+    for name, watch in (("plain", plain), ("bounded", Bounded())):
+        with pytest.raises(RunStopped) as info:
+            fly(S2, "lrsmc", plant="fmu", controller_fmu=controller_fmu, plant_fmu=plant_fmu, engine="native",
+                watch=watch, **kwargs)
+        stopped[name] = info.value
+    _same_failure(stopped["plain"], stopped["bounded"])
+    chunks = stopped["plain"].record.size // 500  # type: ignore[attr-defined]
+    assert chunks > 2 and stopped["plain"].record.size % 500 == 0  # type: ignore[attr-defined]
+    assert calls == {"plain": chunks, "bounded": 1}
+    ref = _both(S2, "lrsmc", controller_fmu=controller_fmu, plant_fmu=plant_fmu, watch=diverged, **kwargs)[0]
+    _same_failure(ref, stopped["bounded"])
+
+
 def test_the_native_engine_refuses_the_python_plant_and_says_how_to_build_it(monkeypatch: pytest.MonkeyPatch,
                                                                              controller_fmu: Path) -> None:
     with pytest.raises(ValueError, match="the pure-Python plant .* is flown by the fmpy engine"):
