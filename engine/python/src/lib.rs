@@ -20,7 +20,15 @@ use engine::{Instance, Library, Version};
 use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
+use std::cell::RefCell;
 use std::path::PathBuf;
+
+thread_local! {
+    /// The rows buffer of the last flight dropped on this thread, for the next one: a campaign
+    /// worker's runs then write into memory already mapped (8 MB for 45 s at 1 ms) instead of
+    /// faulting in a new allocation for every run.
+    static SPARE_CHUNK: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
 
 /// One FMU binary and its instance (see the module comment).
 #[pyclass(module = "hoverload_engine")]
@@ -216,6 +224,18 @@ impl Flight {
     }
 }
 
+impl Drop for Flight {
+    fn drop(&mut self) {
+        let chunk = std::mem::take(&mut self.chunk);
+        SPARE_CHUNK.with(|spare| {
+            let mut spare = spare.borrow_mut();
+            if chunk.capacity() > spare.capacity() {
+                *spare = chunk;
+            }
+        });
+    }
+}
+
 #[pymethods]
 impl Flight {
     /// `ports`: (value references, row columns) of the controller's inputs, real outputs, Boolean
@@ -261,7 +281,7 @@ impl Flight {
         Ok(Flight {
             scratch: Scratch::new(&wiring),
             row: vec![0.0; width],
-            chunk: Vec::new(),
+            chunk: SPARE_CHUNK.with(|spare| std::mem::take(&mut *spare.borrow_mut())),
             wiring,
             schedule,
         })

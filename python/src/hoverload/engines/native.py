@@ -347,6 +347,7 @@ class NativeRig:
         out = cols["ctrl_out"]
         ports = ((c.vr_in, cols["ctrl_in"]), (c.vr_real, out[: len(out) - nb]), (c.vr_bool, out[len(out) - nb :]),
                  (p.vr_in, cols["plant_in"]), (p.vr_real, cols["plant_out"]))
+        self._flight = None  # dropped first: the new flight takes over its buffer (the extension's spare chunk)
         self._flight = extension().Flight(
             len(RECORD_FIELDS), ports, (_COL["z"], _COL["vz"], _COL["z_meas"], _COL["vz_meas"], _COL["z_ref"]),
             a["ts"], a["hs"], a["z_ref"], a["nz"], a["nv"])

@@ -4,7 +4,8 @@
 makes :mod:`hoverload.engines.native` use it): its ``Fmu`` and ``Flight`` pass every call on to the
 real ones and write it, one line each, to the trace (strings as the hex of their UTF-8 bytes, floats
 as the 16 hex digits of their bits, lists as their length then items), what the call returned to the
-results, and every row a ``fly`` wrote to the records (float64 little-endian).  The format is the one
+results, and every row a ``fly`` wrote to the records (float64 little-endian); ``fly_watched`` is
+recorded as the ``fly`` of each of its chunks.  The format is the one
 ``engine/src/bin/hoverload-engine.rs`` reads and writes: a replay on another platform (the win64
 binaries under wine) is equal to this run when its results and records are equal to these, byte for
 byte (issue 17 point 2; tests/python/test_windows_rows.py).
@@ -163,6 +164,25 @@ class Recorder:
                 shown = "none" if failed is None else f"{failed[0]} {_WHO[failed[1]]} {_CALL[failed[2]]} {failed[3]}"
                 recorder.results.append(f"fly {shown}")
                 return failed
+
+            def fly_watched(self, controller: Any, plant: Any, out: np.ndarray, k0: int, k1: int, every: int,
+                            watched: tuple[list[int], int, float]) -> tuple[int, bool, Any]:
+                """``Flight.fly_watched`` as the ``fly`` calls of its chunks (recorded, so the replay
+                makes the same calls) and the check of each chunk's rows here, in numpy."""
+                cols, z, z_max = watched
+                every = max(1, int(every))
+                a = k0
+                while a < k1:
+                    b = min(k1, (a // every + 1) * every)
+                    rows = out[a - k0 : b - k0]
+                    failed = self.fly(controller, plant, rows, a, b)
+                    if failed is not None:
+                        return int(failed[0]), False, failed
+                    with np.errstate(invalid="ignore"):
+                        if (~(np.abs(rows[:, z]) <= z_max)).any() or (~np.isfinite(rows[:, cols])).any():
+                            return b, True, None
+                    a = b
+                return k1, False, None
 
             def floor(self, *args: Any) -> Any:
                 raise NotImplementedError("the benchmark's floor is not recorded")
