@@ -1399,21 +1399,23 @@ fn the_memo_kept_across_steps_changes_no_bit() {
     // and output must be bit-identical, also after a get/set-state style clone mid-flight.
     let mut seed = 0x5eed_1234_abcd_0001u64;
     for case in 0..40 {
-        let mut p = Params::default();
-        p.m_start = uniform(&mut seed, 0.5, 4.0);
-        p.thrust_max = uniform(&mut seed, 20.0, 80.0);
-        p.motor_tau = if case % 3 == 0 {
-            0.0
-        } else {
-            uniform(&mut seed, 1e-3, 0.08)
+        let mut p = Params {
+            m_start: uniform(&mut seed, 0.5, 4.0),
+            thrust_max: uniform(&mut seed, 20.0, 80.0),
+            motor_tau: if case % 3 == 0 {
+                0.0
+            } else {
+                uniform(&mut seed, 1e-3, 0.08)
+            },
+            d_amplitude: if case % 4 == 1 {
+                0.0
+            } else {
+                uniform(&mut seed, 0.0, 8.0)
+            },
+            d_omega: uniform(&mut seed, 0.0, 6.0),
+            d_phase: uniform(&mut seed, -1.0, 1.0),
+            ..Params::default()
         };
-        p.d_amplitude = if case % 4 == 1 {
-            0.0
-        } else {
-            uniform(&mut seed, 0.0, 8.0)
-        };
-        p.d_omega = uniform(&mut seed, 0.0, 6.0);
-        p.d_phase = uniform(&mut seed, -1.0, 1.0);
         p.load_time[0] = uniform(&mut seed, 0.5, 2.0);
         p.load_delta[0] = uniform(&mut seed, 0.0, 1.0);
         let fixed = case % 2 == 0;
