@@ -15,6 +15,7 @@
 #[allow(unsafe_code)]
 pub mod abi;
 pub mod closed_loop;
+pub mod csv;
 
 pub use abi::{Instance, Library, LogLine, Version};
 pub use closed_loop::{Call, Failure, Port, Schedule, Scratch, Who, Wiring};

@@ -6,10 +6,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from fmpy.util import read_csv
 
 from hoverload.master import RECORD_DTYPE
-from hoverload.record_csv import write_csv
+from hoverload.engines.native import extension
+from hoverload.record_csv import _native_writer, write_csv
 
 
 def savetxt_csv(path: Path, record: np.ndarray) -> None:
@@ -36,7 +38,7 @@ def _record(n: int, seed: int) -> np.ndarray:
         rec["z"] = np.resize(np.array(AWKWARD), n)
         rec["vz"] = wide
     rec["az"] = rng.normal(size=n)
-    bits = rng.integers(0, 2 ** 63, n, dtype=np.int64).view(np.float64)  # any bit pattern: NaN payloads, subnormals
+    bits = rng.integers(-2 ** 63, 2 ** 63, n, dtype=np.int64).view(np.float64)  # any bit pattern: NaN payloads, subnormals
     rec["mass"] = bits
     rec["d"] = np.where(rng.random(n) < 0.5, 0.0, -0.0)  # few distinct values, negative zero among them
     rec["z_ref"] = rng.choice([np.nan, -np.nan, np.inf, 5.0, 1e-300], n)
@@ -45,20 +47,26 @@ def _record(n: int, seed: int) -> np.ndarray:
     return rec
 
 
-def test_the_bytes_are_those_of_savetxt(tmp_path: Path) -> None:
-    for n, seed in ((1, 1), (2, 2), (len(AWKWARD), 3), (45_000, 4)):  # 45,000 rows: more than one block
+@pytest.mark.parametrize("native", [False, True], ids=["python", "rust"])
+def test_the_bytes_are_those_of_savetxt(tmp_path: Path, native: bool) -> None:
+    """Both writers: the Python one and the native engine's Rust one (``engine/src/csv.rs``)."""
+    if native:
+        extension()  # the Rust writer must be there to be tested (cargo fmu build installs it)
+        assert _native_writer() is not None
+    for n, seed in ((1, 1), (2, 2), (len(AWKWARD), 3), (45_000, 4), (200_000, 5)):  # more than one block
         rec = _record(n, seed)
         new, old = tmp_path / f"new{n}.csv", tmp_path / f"old{n}.csv"
-        write_csv(new, rec)
+        write_csv(new, rec, native=native)
         savetxt_csv(old, rec)
         assert new.read_bytes() == old.read_bytes(), n
 
 
-def test_negative_zero_and_nan_keep_their_text(tmp_path: Path) -> None:
+@pytest.mark.parametrize("native", [False, True], ids=["python", "rust"])
+def test_negative_zero_and_nan_keep_their_text(tmp_path: Path, native: bool) -> None:
     rec = np.zeros(4, dtype=RECORD_DTYPE)
     rec["z"] = [0.0, -0.0, 0.0, -0.0]
     rec["vz"] = [np.nan, 1e-300, np.inf, -np.inf]
-    write_csv(tmp_path / "r.csv", rec)
+    write_csv(tmp_path / "r.csv", rec, native=native)
     rows = (tmp_path / "r.csv").read_text().splitlines()[1:]
     assert [r.split(",")[2] for r in rows] == ["0", "-0", "0", "-0"]
     assert [r.split(",")[3] for r in rows] == ["nan", "1e-300", "inf", "-inf"]

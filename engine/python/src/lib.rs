@@ -9,6 +9,7 @@
 //!   `k0..k1` without the GIL and copies their rows into `out` (a view into the record buffer);
 //!   `fly_watched` does the same in chunks and stops after the first chunk with a row the
 //!   divergence watch could stop the run for (`closed_loop::Suspect`);
+//! - `write_csv`: a record's CSV, the bytes of the harness's Python writer (`engine::csv`);
 //!   `floor` is the benchmark's floor (the same FMU calls, nothing of the master).
 //!
 //! No `unsafe` here: buffers are read and written through PyO3's safe copies.
@@ -406,11 +407,48 @@ impl Flight {
     }
 }
 
+/// Write `header` then the CSV rows of `columns` (float64 buffers of one length; `ints[j]`: column
+/// j written as `%d`) to `path`: the bytes of `hoverload.record_csv`'s Python writer
+/// (`engine::csv`), formatted without the GIL.
+#[pyfunction]
+fn write_csv(
+    py: Python<'_>,
+    path: PathBuf,
+    header: &str,
+    columns: Vec<Bound<'_, PyAny>>,
+    ints: Vec<bool>,
+) -> PyResult<()> {
+    let columns = columns
+        .iter()
+        .enumerate()
+        .map(|(j, c)| floats(py, c, &format!("column {j}")))
+        .collect::<PyResult<Vec<_>>>()?;
+    let n = columns.first().map_or(0, Vec::len);
+    if ints.len() != columns.len() || columns.iter().any(|c| c.len() != n) {
+        return Err(PyValueError::new_err(format!(
+            "write_csv: {} columns of lengths {:?} with {} integer flags: one length and one flag per column expected",
+            columns.len(),
+            columns.iter().map(Vec::len).collect::<Vec<_>>(),
+            ints.len()
+        )));
+    }
+    let text = py.detach(|| {
+        let mut text = String::with_capacity(header.len() + 1 + n * columns.len() * 20);
+        text.push_str(header);
+        text.push('\n');
+        engine::csv::rows(&columns, &ints, &mut text);
+        text
+    });
+    std::fs::write(&path, text)
+        .map_err(|e| PyOSError::new_err(format!("write_csv: {}: {e}", path.display())))
+}
+
 /// The native engine of Hoverload (see `hoverload.engine.native`).
 #[pymodule]
 fn hoverload_engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Fmu>()?;
     m.add_class::<Flight>()?;
+    m.add_function(wrap_pyfunction!(write_csv, m)?)?;
     m.add("ABI_VERSION", 1)?;
     Ok(())
 }
