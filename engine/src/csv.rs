@@ -22,7 +22,9 @@ pub fn push_g17(v: f64, out: &mut String, scratch: &mut String) {
     let _ = write!(scratch, "{:.16e}", v.abs());
     // "d.dddddddddddddddde<x>": the 17 digits are byte 0 and bytes 2..18.
     let b = scratch.as_bytes();
-    let x: i32 = scratch[19..].parse().expect("{:e}'s exponent is an integer");
+    let x: i32 = scratch[19..]
+        .parse()
+        .expect("{:e}'s exponent is an integer");
     let mut digits = [0u8; 17];
     digits[0] = b[0];
     digits[1..].copy_from_slice(&b[2..18]);
@@ -30,7 +32,8 @@ pub fn push_g17(v: f64, out: &mut String, scratch: &mut String) {
         out.push('-');
     }
     let trim = |d: &[u8]| d.len() - d.iter().rev().take_while(|&&c| c == b'0').count();
-    let push = |out: &mut String, d: &[u8]| out.push_str(std::str::from_utf8(d).expect("ASCII digits"));
+    let push =
+        |out: &mut String, d: &[u8]| out.push_str(std::str::from_utf8(d).expect("ASCII digits"));
     if (-4..17).contains(&x) {
         if x >= 0 {
             let int = (x + 1) as usize;
