@@ -312,10 +312,21 @@ pub fn test(root: &Path, opts: &BuildOptions) -> Result<(), String> {
     )?;
     interop_tests(root)?;
     let py = venv::ensure(root)?;
+    // On every core (pytest-xdist, one worker per logical CPU): each module is one unit of work,
+    // the longest first, except the modules of independent tests spread test by test
+    // (tests/python/conftest.py says which and why).
     run(
-        Command::new(py)
-            .current_dir(root)
-            .args(["-m", "pytest", "-q", "tests/python"]),
+        Command::new(py).current_dir(root).args([
+            "-m",
+            "pytest",
+            "-q",
+            "-n",
+            "logical",
+            "--dist",
+            "loadgroup",
+            "--no-loadscope-reorder",
+            "tests/python",
+        ]),
         "pytest tests/python",
     )?;
     // The README's build from a fresh clone without .venv (issue 12.1): ignored by plain
