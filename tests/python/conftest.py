@@ -119,6 +119,7 @@ HEAVY = (  # seconds of the serial run of 2026-12-24 (2 cores, load 3-8; 2635 s 
     "test_observer.py::test_e2_observer_off_agrees_and_kalman_smooths_the_thrust[stsmc]",  # 131
     "test_campaign_engine.py",  # 124
     "test_estimator_v2.py",  # 122
+    "test_windows_rows.py",  # skipped here (no win64 build); 35-64 s where it runs, more in CI's fresh clone
     "test_memory.py::test_fmpy_load_unload_cycles_rss_flat",  # 2 x 87
     "test_harness_report.py",  # 75
     "test_observer.py::test_e2_observer_off_agrees_and_kalman_smooths_the_thrust",  # 58
