@@ -37,8 +37,13 @@ LOCAL_CONFIG = {
     "distributed.admin.system-monitor.log-length": 120,  # ten minutes of them (default: an hour)
     "distributed.admin.tick.interval": "1s",  # the event loop's blocked-loop probe (default 20 ms)
     "distributed.worker.memory.monitor-interval": "1s",  # RSS against the memory limit (default 0.1 s)
+    # Dask's environment of a new worker process without its MALLOC_TRIM_THRESHOLD_=65536: setting that
+    # turns off glibc's adaptive mmap threshold, so each array of 128 KB or more (a run's noise, columns,
+    # schedule: about 7 MB at 1 ms) is a fresh mmap, faulted in page by page; 300 envelope runs took
+    # 265,674 minor page faults with it and 33,620 without. The threads stay at one per worker.
+    "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1},
 }
-"""Dask settings of the LocalCluster: no statistical profiler (it samples every 10 ms and keeps an hour of
+"""Dask settings of the LocalCluster: its workers' environment without a malloc trim threshold; no statistical profiler (it samples every 10 ms and keeps an hour of
 profiles), short logs and monitor history, so the workers' memory stays flat over a long campaign; and
 fewer wake-ups of each process's event loop, whose thread takes the GIL from the flight at every one:
 with Dask's defaults a worker's other threads used 3-4 % of its CPU beside the flight, with these 0.5 %
