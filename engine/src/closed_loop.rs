@@ -17,8 +17,9 @@
 //!
 //! [`Suspect`] is the native side of the master's divergence watch: the watch (Python) may end a
 //! run only after a chunk holding a row with a non-finite value in its columns or |z| above its
-//! bound, so [`fly_watched`] flies chunk after chunk and hands back only such a chunk, for the
-//! watch to look at; the watch is not called for the others (the same stop, fewer calls).
+//! bound, so the extension's `Flight.fly_watched` flies chunk after chunk and hands back only
+//! such a chunk, for the watch to look at; the watch is not called for the others (the same
+//! stop, fewer calls).
 
 use crate::abi::Instance;
 
@@ -306,47 +307,6 @@ impl Suspect {
             z.is_nan() || z > self.z_max || self.cols.iter().any(|&c| !r[c].is_finite())
         })
     }
-}
-
-/// How [`fly_watched`] ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Watched {
-    /// Every step to `k1` flown, no row suspect.
-    Done,
-    /// Stopped at the end `k` of the first chunk (steps `k - every..k`, or from `k0`) with a
-    /// suspect row: the watch decides.
-    Suspect(usize),
-}
-
-/// [`fly`] of `k0..k1` in chunks that end at the multiples of `every` (and at `k1`), as the
-/// master's loop calls its watch; returns after the first chunk with a row that `suspect` flags
-/// (see [`Watched`]). `record` receives the rows as in [`fly`].
-#[allow(clippy::too_many_arguments)]
-pub fn fly_watched(
-    controller: &mut Instance,
-    plant: &mut Instance,
-    w: &Wiring,
-    s: &Schedule,
-    scratch: &mut Scratch,
-    row: &mut [f64],
-    record: &mut [f64],
-    k0: usize,
-    k1: usize,
-    every: usize,
-    suspect: &Suspect,
-) -> Result<Watched, Failure> {
-    let every = every.max(1);
-    let mut a = k0;
-    while a < k1 {
-        let b = k1.min((a / every + 1) * every);
-        let rows = &mut record[(a - k0) * w.width..(b - k0) * w.width];
-        fly(controller, plant, w, s, scratch, row, rows, a, b)?;
-        if suspect.any(rows, w.width) {
-            return Ok(Watched::Suspect(b));
-        }
-        a = b;
-    }
-    Ok(Watched::Done)
 }
 
 /// The floor of the benchmark: the same FMU calls as [`fly`] for `steps` steps of `h` from

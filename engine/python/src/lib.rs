@@ -14,13 +14,12 @@
 //!
 //! No `unsafe` here: buffers are read and written through PyO3's safe copies.
 
-use engine::closed_loop::{
-    self, Call, Failure, Port, Schedule, Scratch, Suspect, Watched, Who, Wiring,
-};
+use engine::closed_loop::{self, Call, Failure, Port, Schedule, Scratch, Suspect, Who, Wiring};
 use engine::{Instance, Library, Version};
 use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PySlice;
 use std::cell::RefCell;
 use std::path::PathBuf;
 
@@ -341,7 +340,7 @@ impl Flight {
 
     /// [`fly`](Self::fly) of `k0..k1` in chunks ending at the multiples of `every`, stopping after
     /// the first chunk with a row that `watched` = (columns, z column, bound of |z|) flags
-    /// (`closed_loop::fly_watched`). Returns `(k, suspect, None)`: the rows before `k` are in
+    /// (`closed_loop::Suspect`). Returns `(k, suspect, None)`: the rows before `k` are in
     /// `out`, and `suspect` says that the chunk ending at `k` holds a flagged row (else `k = k1`);
     /// or `(k, False, failure)` of the failed call at step `k`.
     #[allow(clippy::too_many_arguments)]
@@ -356,7 +355,7 @@ impl Flight {
         every: usize,
         watched: (Vec<usize>, usize, f64),
     ) -> PyResult<(usize, bool, Option<FailureTuple>)> {
-        let out = self.out_buffer(out, k0, k1)?;
+        self.out_buffer(out, k0, k1)?;
         let (cols, z, z_max) = watched;
         let suspect = Suspect { cols, z, z_max };
         suspect
@@ -370,17 +369,26 @@ impl Flight {
             row,
             chunk,
         } = self;
-        let result = py.detach(|| {
-            closed_loop::fly_watched(
-                c, p, wiring, schedule, scratch, row, chunk, k0, k1, every, &suspect,
-            )
-        });
-        out.copy_from_slice(py, chunk)?;
-        Ok(match result {
-            Ok(Watched::Done) => (k1, false, None),
-            Ok(Watched::Suspect(k)) => (k, true, None),
-            Err(f) => (f.k, false, Some(failure_tuple(f))),
-        })
+        let width = wiring.width;
+        // Chunk by chunk through the scratch chunk (its `every` rows stay in cache), each flown
+        // without the GIL and copied into its rows of `out` (a view of them) with it.
+        let (every, mut a) = (every.max(1), k0);
+        while a < k1 {
+            let b = k1.min((a / every + 1) * every);
+            chunk.resize((b - a) * width, 0.0);
+            let result =
+                py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, a, b));
+            let rows = out.get_item(PySlice::new(py, (a - k0) as isize, (b - k0) as isize, 1))?;
+            PyBuffer::<f64>::get(&rows)?.copy_from_slice(py, chunk)?;
+            if let Err(f) = result {
+                return Ok((f.k, false, Some(failure_tuple(f))));
+            }
+            if suspect.any(chunk, width) {
+                return Ok((b, true, None));
+            }
+            a = b;
+        }
+        Ok((k1, false, None))
     }
 
     /// The benchmark's floor: `steps` steps of `h` from `t0` with the two FMUs connected directly
