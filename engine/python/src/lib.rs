@@ -219,8 +219,27 @@ impl Flight {
                 k1 - k0
             )));
         }
-        self.chunk.resize((k1 - k0) * width, 0.0);
         Ok(out)
+    }
+
+    /// Fly steps `a..b` into the scratch chunk (sized for them) without the GIL.
+    fn fly_chunk(
+        &mut self,
+        py: Python<'_>,
+        c: &mut Instance,
+        p: &mut Instance,
+        a: usize,
+        b: usize,
+    ) -> Result<usize, Failure> {
+        self.chunk.resize((b - a) * self.wiring.width, 0.0);
+        let Flight {
+            wiring,
+            schedule,
+            scratch,
+            row,
+            chunk,
+        } = self;
+        py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, a, b))
     }
 }
 
@@ -324,17 +343,8 @@ impl Flight {
         k1: usize,
     ) -> PyResult<Option<FailureTuple>> {
         let out = self.out_buffer(out, k0, k1)?;
-        let (c, p) = (&mut controller.inst, &mut plant.inst);
-        let Flight {
-            wiring,
-            schedule,
-            scratch,
-            row,
-            chunk,
-        } = self;
-        let result =
-            py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, k0, k1));
-        out.copy_from_slice(py, chunk)?;
+        let result = self.fly_chunk(py, &mut controller.inst, &mut plant.inst, k0, k1);
+        out.copy_from_slice(py, &self.chunk)?;
         Ok(result.err().map(failure_tuple))
     }
 
@@ -362,28 +372,19 @@ impl Flight {
             .check(self.wiring.width)
             .map_err(PyValueError::new_err)?;
         let (c, p) = (&mut controller.inst, &mut plant.inst);
-        let Flight {
-            wiring,
-            schedule,
-            scratch,
-            row,
-            chunk,
-        } = self;
-        let width = wiring.width;
+        let width = self.wiring.width;
         // Chunk by chunk through the scratch chunk (its `every` rows stay in cache), each flown
         // without the GIL and copied into its rows of `out` (a view of them) with it.
         let (every, mut a) = (every.max(1), k0);
         while a < k1 {
             let b = k1.min((a / every + 1) * every);
-            chunk.resize((b - a) * width, 0.0);
-            let result =
-                py.detach(|| closed_loop::fly(c, p, wiring, schedule, scratch, row, chunk, a, b));
+            let result = self.fly_chunk(py, c, p, a, b);
             let rows = out.get_item(PySlice::new(py, (a - k0) as isize, (b - k0) as isize, 1))?;
-            PyBuffer::<f64>::get(&rows)?.copy_from_slice(py, chunk)?;
+            PyBuffer::<f64>::get(&rows)?.copy_from_slice(py, &self.chunk)?;
             if let Err(f) = result {
                 return Ok((f.k, false, Some(failure_tuple(f))));
             }
-            if suspect.any(chunk, width) {
+            if suspect.any(&self.chunk, width) {
                 return Ok((b, true, None));
             }
             a = b;
